@@ -1,0 +1,28 @@
+//! # fluorender-rs
+//!
+//! A Rust rewrite of FluoRender (Wan et al. 2017, BMC Bioinformatics 18:280; FluoRender 2.34):
+//! many-channel fluorescence volume rendering with GLSL slice-based rendering, channel
+//! intermixing, and freehand segmentation, with OpenCL for compute.
+//!
+//! ## Layers
+//!
+//! | module | role | knows GL/CL? |
+//! |---|---|---|
+//! | [`volume`] | channels, voxels, boxes, the demo atlas | no |
+//! | [`assets`] | shader/kernel sources, embedded or from disk | no |
+//! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
+//! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
+//! | [`render`] | renderers over `gpu` | GL |
+//! | [`doctor`] | what the machine offers and which paths are used | both |
+//! | [`cli`], [`batch`] | command line and headless commands | both |
+//!
+//! Dependencies point one way: model modules never import `gpu` or `compute`.
+
+pub mod assets;
+pub mod batch;
+pub mod cli;
+pub mod compute;
+pub mod doctor;
+pub mod gpu;
+pub mod render;
+pub mod volume;

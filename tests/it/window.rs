@@ -1,0 +1,122 @@
+//! The window backend under Xvfb: a real winit window with a GLX (or EGL) context.
+
+use crate::support::{read_png, run, scratch, skip_or_fail, text};
+use std::process::{Child, Command, Stdio};
+
+/// An Xvfb server on a free display, killed on drop.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Option<Self> {
+        for n in 90..140 {
+            if std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                || std::path::Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            {
+                continue;
+            }
+            let display = format!(":{n}");
+            let child = match Command::new("Xvfb")
+                .args([
+                    display.as_str(),
+                    "-screen",
+                    "0",
+                    "800x600x24",
+                    "-nolisten",
+                    "tcp",
+                ])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+            {
+                Ok(c) => c,
+                Err(e) => {
+                    skip_or_fail(&format!("Xvfb cannot start ({e})"));
+                    return None;
+                }
+            };
+            let mut x = Xvfb { child, display };
+            for _ in 0..100 {
+                if std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() {
+                    return Some(x);
+                }
+                if let Ok(Some(_)) = x.child.try_wait() {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+            let _ = x.child.kill();
+        }
+        skip_or_fail("no free X display for Xvfb");
+        None
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn window_backend_renders_what_headless_renders() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = scratch("window");
+    let env = [("DISPLAY", x.display.as_str())];
+    let d = run(&["doctor", "--window", "--json"], &env);
+    assert!(d.status.success(), "{}", text(&d));
+    let v: serde_json::Value = serde_json::from_slice(&d.stdout).unwrap();
+    let w = v["gl"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["backend"] == "window")
+        .cloned()
+        .unwrap();
+    assert_eq!(w["ok"], true, "{w}");
+    assert!(w["info"]["version_number"][0].as_u64().unwrap() >= 3);
+
+    let args = |gl: &'static str, out: &std::path::Path| {
+        vec![
+            "--gl".to_string(),
+            gl.to_string(),
+            "render".into(),
+            "--demo".into(),
+            "--channels".into(),
+            "10".into(),
+            "--size".into(),
+            "128x96".into(),
+            "-o".into(),
+            out.display().to_string(),
+        ]
+    };
+    let win_png = dir.join("window.png");
+    let egl_png = dir.join("egl.png");
+    for (gl, out) in [("window", &win_png), ("egl", &egl_png)] {
+        let a = args(gl, out);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = run(&a, &env);
+        assert!(o.status.success(), "{gl}: {}", text(&o));
+        assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("GL: {gl}")));
+    }
+    let (ww, wh, wpx) = read_png(&win_png);
+    let (ew, eh, epx) = read_png(&egl_png);
+    assert_eq!((ww, wh), (ew, eh));
+    // The window path blits the float target into the 8-bit back buffer; GL rounds that
+    // conversion itself, so allow 1 LSB against our own rounding of the same floats.
+    let worst = wpx
+        .iter()
+        .zip(&epx)
+        .map(|(a, b)| (*a as i32 - *b as i32).abs())
+        .max()
+        .unwrap();
+    assert!(worst <= 1, "window and EGL images differ by up to {worst}");
+    let lit = wpx
+        .chunks_exact(4)
+        .filter(|p| p[0].max(p[1]).max(p[2]) > 60)
+        .count();
+    assert!(lit > 200, "window image nearly empty ({lit} lit pixels)");
+}

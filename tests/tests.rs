@@ -1,0 +1,23 @@
+//! The integration tests: one binary, modules under `tests/it/`.
+//!
+//! GL tests run on OSMesa and EGL (Mesa llvmpipe on CI); CL tests on the first OpenCL device
+//! (PoCL on CI); window tests under Xvfb. Where a backend is missing the test says so and
+//! skips — except under `CI=true`, where a missing backend is a failure, so CI cannot go green
+//! by skipping.
+#![allow(clippy::unwrap_used)]
+
+#[path = "it/support.rs"]
+mod support;
+
+#[path = "it/bridge.rs"]
+mod bridge;
+#[path = "it/cli.rs"]
+mod cli;
+#[path = "it/kernels.rs"]
+mod kernels;
+#[path = "it/render_target.rs"]
+mod render_target;
+#[path = "it/shaders.rs"]
+mod shaders;
+#[path = "it/window.rs"]
+mod window;
