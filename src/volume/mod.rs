@@ -1,4 +1,9 @@
 //! The data model: channels of voxels, their sample types and boxes. No GL, no CL, no imgui.
+//!
+//! A [`Volume`] is one channel at one time point, as FluoRender's `VolumeData` holds it:
+//! dims, spacing with unit, samples (u8 / u16 / f32 — float stays float), `max_value` and the
+//! derived `scalar_scale` that maps stored values to the normalized intensities every
+//! threshold, offset and brush parameter is expressed in.
 
 pub mod demo;
 
@@ -137,5 +142,159 @@ impl Voxels {
                 std::borrow::Cow::Owned(v.iter().flat_map(|x| x.to_ne_bytes()).collect())
             }
         }
+    }
+}
+
+/// Errors building a volume.
+#[derive(Debug, thiserror::Error)]
+pub enum VolumeError {
+    /// The voxel count does not match the dims.
+    #[error("volume {name:?}: {got} voxels for dims {dims:?} (need {want})")]
+    WrongLength {
+        /// Volume name.
+        name: String,
+        /// Dims given.
+        dims: [u32; 3],
+        /// Voxels given.
+        got: usize,
+        /// Voxels needed.
+        want: usize,
+    },
+}
+
+/// One channel at one time point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Volume {
+    /// Display name (FluoRender's volume name, e.g. `zf_ch01.tif` or `<name>_EXTRACTED`).
+    pub name: String,
+    /// Size in voxels (x, y, z).
+    pub dims: [u32; 3],
+    /// Voxel spacing (x, y, z) in `unit`.
+    pub spacing: [f64; 3],
+    /// Unit of `spacing` (e.g. `µm`; empty when unknown).
+    pub unit: String,
+    /// The samples, x fastest, then y, then z.
+    pub voxels: Voxels,
+    /// FluoRender's `max_value`: 255 for 8-bit; for 16-bit the ImageJ `max=` or the scanned
+    /// maximum; for float the scanned maximum (1 when the data has none above 0).
+    pub max_value: f64,
+}
+
+impl Volume {
+    /// A volume whose `max_value` is derived from the samples (see the field).
+    pub fn new(
+        name: impl Into<String>,
+        dims: [u32; 3],
+        voxels: Voxels,
+    ) -> Result<Self, VolumeError> {
+        let name = name.into();
+        let want = dims.iter().map(|&d| d as usize).product::<usize>();
+        if voxels.len() != want {
+            return Err(VolumeError::WrongLength {
+                name,
+                dims,
+                got: voxels.len(),
+                want,
+            });
+        }
+        let max_value = default_max_value(&voxels);
+        Ok(Self {
+            name,
+            dims,
+            spacing: [1.0; 3],
+            unit: String::new(),
+            voxels,
+            max_value,
+        })
+    }
+
+    /// Number of voxels.
+    pub fn voxel_count(&self) -> usize {
+        self.dims.iter().map(|&d| d as usize).product()
+    }
+
+    /// Linear index of voxel (x, y, z).
+    pub fn index(&self, x: u32, y: u32, z: u32) -> usize {
+        (z as usize * self.dims[1] as usize + y as usize) * self.dims[0] as usize + x as usize
+    }
+
+    /// The stored value at linear index `i`, as f64.
+    pub fn raw(&self, i: usize) -> f64 {
+        match &self.voxels {
+            Voxels::U8(v) => v[i] as f64,
+            Voxels::U16(v) => v[i] as f64,
+            Voxels::F32(v) => v[i] as f64,
+        }
+    }
+
+    /// The value GL/CL see when sampling the texture: integer types normalized by their type
+    /// range (R8/R16 UNORM: raw/255, raw/65535), float as stored (R32F).
+    pub fn texture_value(&self, i: usize) -> f64 {
+        match &self.voxels {
+            Voxels::U8(v) => v[i] as f64 / 255.0,
+            Voxels::U16(v) => v[i] as f64 / 65535.0,
+            Voxels::F32(v) => v[i] as f64,
+        }
+    }
+
+    /// FluoRender's `scalar_scale`: what the shader multiplies a texture value by to get the
+    /// normalized intensity. 8-bit: 1; 16-bit: 65535 / max_value; float: 1 / max_value.
+    pub fn scalar_scale(&self) -> f64 {
+        match self.voxels.sample_type() {
+            SampleType::U8 => 1.0,
+            SampleType::U16 => 65535.0 / self.max_value.max(1.0),
+            SampleType::F32 => {
+                1.0 / if self.max_value > 0.0 {
+                    self.max_value
+                } else {
+                    1.0
+                }
+            }
+        }
+    }
+
+    /// Normalized intensity at linear index `i`: `texture_value · scalar_scale` (1.0 = max_value).
+    pub fn normalized(&self, i: usize) -> f64 {
+        self.texture_value(i) * self.scalar_scale()
+    }
+}
+
+/// `max_value` as FluoRender derives it when a file gives none.
+pub fn default_max_value(voxels: &Voxels) -> f64 {
+    match voxels {
+        Voxels::U8(_) => 255.0,
+        Voxels::U16(v) => v.iter().copied().max().unwrap_or(0).max(1) as f64,
+        Voxels::F32(v) => {
+            let m = v
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .fold(0.0f32, f32::max);
+            if m > 0.0 {
+                m as f64
+            } else {
+                1.0
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod volume_tests {
+    use super::*;
+
+    #[test]
+    fn scalar_scale_follows_fluorender() {
+        let v8 = Volume::new("a", [2, 1, 1], Voxels::U8(vec![0, 255])).unwrap();
+        assert_eq!(v8.scalar_scale(), 1.0);
+        assert_eq!(v8.normalized(1), 1.0);
+        // 12-bit data in 16-bit samples: max 4095 maps to 1.0.
+        let v16 = Volume::new("b", [2, 1, 1], Voxels::U16(vec![0, 4095])).unwrap();
+        assert_eq!(v16.max_value, 4095.0);
+        assert!((v16.normalized(1) - 1.0).abs() < 1e-12);
+        let vf = Volume::new("c", [2, 1, 1], Voxels::F32(vec![0.5, 2.0])).unwrap();
+        assert_eq!(vf.normalized(0), 0.25);
+        assert!(Volume::new("d", [3, 1, 1], Voxels::U8(vec![0])).is_err());
     }
 }
