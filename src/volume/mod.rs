@@ -298,3 +298,39 @@ mod volume_tests {
         assert!(Volume::new("d", [3, 1, 1], Voxels::U8(vec![0])).is_err());
     }
 }
+
+/// A selection mask of one channel: 8 bits per voxel (FluoRender's `.msk`); values are
+/// fractional (diffusion produces them), `> 0` counts as selected.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Mask {
+    /// Size in voxels, the same as its channel.
+    pub dims: [u32; 3],
+    /// 0..=255 per voxel, x fastest.
+    pub data: Vec<u8>,
+}
+
+impl Mask {
+    /// An empty (all-zero) mask.
+    pub fn empty(dims: [u32; 3]) -> Self {
+        Self {
+            dims,
+            data: vec![0; dims.iter().map(|&d| d as usize).product()],
+        }
+    }
+
+    /// Number of selected (non-zero) voxels.
+    pub fn selected(&self) -> usize {
+        self.data.iter().filter(|&&v| v > 0).count()
+    }
+}
+
+/// A component label volume: 32-bit ids per voxel, 0 = background (FluoRender's `.lbl`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LabelVolume {
+    /// Size in voxels.
+    pub dims: [u32; 3],
+    /// Voxel spacing (x, y, z).
+    pub spacing: [f64; 3],
+    /// Ids, x fastest.
+    pub labels: Vec<u32>,
+}
