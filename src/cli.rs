@@ -71,6 +71,44 @@ pub enum Command {
     Doctor(DoctorArgs),
     /// Render to an image file.
     Render(RenderArgs),
+    /// Describe volume files: format, dims, channels, time points, sample type, spacing, value range.
+    Info(InfoArgs),
+    /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
+    Convert(ConvertArgs),
+}
+
+/// `info` options.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// Files to describe (TIFF, OME-TIFF, ImageJ hyperstacks, `_T` sequences, NRRD, .msk, .lbl).
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Print JSON (stable layout, see README).
+    #[arg(long)]
+    pub json: bool,
+    /// Read headers only: skip the value ranges (which read every voxel).
+    #[arg(long)]
+    pub header_only: bool,
+}
+
+/// `convert` options.
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    /// The file to read.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// The file to write; the format follows the extension (.tif/.tiff: ImageJ TIFF; .nrrd/.nhdr: NRRD).
+    #[arg(short, long, value_name = "OUTPUT")]
+    pub output: PathBuf,
+    /// Write only this channel (0-based); default all.
+    #[arg(long, value_name = "C")]
+    pub channel: Option<usize>,
+    /// Write only this time point (0-based); default all (TIFF) — NRRD needs one.
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// gzip-compress NRRD output.
+    #[arg(long)]
+    pub gzip: bool,
 }
 
 /// `doctor` options.

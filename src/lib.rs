@@ -9,6 +9,7 @@
 //! | module | role | knows GL/CL? |
 //! |---|---|---|
 //! | [`volume`] | channels, voxels, boxes, the demo atlas | no |
+//! | [`io`] | TIFF / NRRD / `.msk` / `.lbl` readers and writers, lazy datasets | no |
 //! | [`assets`] | shader/kernel sources, embedded or from disk | no |
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
 //! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
@@ -24,5 +25,6 @@ pub mod cli;
 pub mod compute;
 pub mod doctor;
 pub mod gpu;
+pub mod io;
 pub mod render;
 pub mod volume;

@@ -13,6 +13,10 @@ mod support;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/io_real.rs"]
+mod io_real;
+#[path = "it/io_roundtrip.rs"]
+mod io_roundtrip;
 #[path = "it/kernels.rs"]
 mod kernels;
 #[path = "it/render_target.rs"]

@@ -2,7 +2,9 @@
 //!
 //! One file per command group; `run` only dispatches.
 
+mod convert_cmd;
 mod doctor_cmd;
+mod info_cmd;
 mod render_cmd;
 
 use crate::assets::Assets;
@@ -19,5 +21,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match &cli.command {
         Command::Doctor(a) => doctor_cmd::run(&cli, a, &assets),
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
+        Command::Info(a) => info_cmd::run(a),
+        Command::Convert(a) => convert_cmd::run(a),
     }
 }

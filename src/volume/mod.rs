@@ -5,7 +5,12 @@
 //! derived `scalar_scale` that maps stored values to the normalized intensities every
 //! threshold, offset and brush parameter is expressed in.
 
+pub mod brick;
+pub mod dataset;
 pub mod demo;
+pub mod histogram;
+
+pub use dataset::{ChannelInfo, DatasetInfo};
 
 use serde::Serialize;
 

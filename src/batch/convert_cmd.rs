@@ -1,0 +1,61 @@
+//! `fluorender convert INPUT -o OUTPUT [--channel C] [--time T] [--gzip]`: one channel in memory
+//! at a time.
+
+use crate::cli::ConvertArgs;
+use crate::io;
+use std::borrow::Cow;
+
+pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
+    let ds = io::open(&args.input)?;
+    let info = &ds.info;
+    let nc = info.channels.len();
+    let nt = info.time_points;
+    for (what, idx, count) in [("channel", args.channel, nc), ("time point", args.time, nt)] {
+        if let Some(i) = idx {
+            if i >= count {
+                return Err(io::IoError::OutOfRange {
+                    path: args.input.clone(),
+                    what,
+                    index: i,
+                    count,
+                }
+                .into());
+            }
+        }
+    }
+    let channels: Vec<usize> = args.channel.map_or_else(|| (0..nc).collect(), |c| vec![c]);
+    let times: Vec<usize> = args.time.map_or_else(|| (0..nt).collect(), |t| vec![t]);
+    let Some(ch0) = info.channels.get(channels[0]) else {
+        anyhow::bail!("{}: no channel to convert", args.input.display());
+    };
+    let start = std::time::Instant::now();
+    let mut get = |c: usize, t: usize| -> Result<Cow<'_, crate::volume::Volume>, io::Fault> {
+        ds.read(channels[c], times[t])
+            .map(Cow::Owned)
+            .map_err(|e| io::Fault::Invalid(e.to_string()))
+    };
+    io::write_streamed(
+        &args.output,
+        ch0.dims,
+        ch0.sample_type,
+        ch0.spacing,
+        &ch0.unit,
+        channels.len(),
+        times.len(),
+        &mut get,
+        io::WriteOptions { gzip: args.gzip },
+    )?;
+    eprintln!(
+        "fluorender convert: {} → {}: {} channel(s) × {} time point(s) of {}×{}×{} {:?} in {} ms",
+        args.input.display(),
+        args.output.display(),
+        channels.len(),
+        times.len(),
+        ch0.dims[0],
+        ch0.dims[1],
+        ch0.dims[2],
+        ch0.sample_type,
+        start.elapsed().as_millis()
+    );
+    Ok(())
+}

@@ -1,0 +1,1 @@
+//! Load-throughput benchmark (placeholder, filled in below).

@@ -1,0 +1,120 @@
+//! Writers: every sample type through TIFF and NRRD and back, masks and labels through
+//! `.msk`/`.lbl`/`.nrrd`/`.tif`, multi-channel hyperstacks, spacing and unit kept.
+
+use crate::support::scratch;
+use fluorender::io;
+use fluorender::volume::{LabelVolume, Mask, Volume, Voxels};
+
+fn volumes() -> Vec<Volume> {
+    let dims = [7, 5, 3];
+    let n = 7 * 5 * 3;
+    let mut out = vec![
+        Volume::new(
+            "u8",
+            dims,
+            Voxels::U8((0..n).map(|i| (i * 7 % 256) as u8).collect()),
+        )
+        .unwrap(),
+        Volume::new(
+            "u16",
+            dims,
+            Voxels::U16((0..n).map(|i| (i * 977 % 65536) as u16).collect()),
+        )
+        .unwrap(),
+        Volume::new(
+            "f32",
+            dims,
+            Voxels::F32((0..n).map(|i| i as f32 * 0.25 - 3.0).collect()),
+        )
+        .unwrap(),
+    ];
+    for v in &mut out {
+        v.spacing = [0.5, 0.25, 2.0];
+        v.unit = "µm".into();
+    }
+    out
+}
+
+#[test]
+fn volumes_round_trip_through_tiff_and_nrrd() {
+    let d = scratch("io_roundtrip_volumes");
+    for v in volumes() {
+        for ext in ["tif", "nrrd", "nhdr"] {
+            let p = d.join(format!("{}.{ext}", v.name));
+            io::write_volume(&p, &v).unwrap();
+            let back = io::read_volume(&p, None, None).unwrap();
+            assert_eq!(back.voxels, v.voxels, "{}", p.display());
+            assert_eq!(back.dims, v.dims);
+            for a in 0..3 {
+                assert!(
+                    (back.spacing[a] - v.spacing[a]).abs() < 1e-6 * v.spacing[a],
+                    "{} spacing {:?}",
+                    p.display(),
+                    back.spacing
+                );
+            }
+            assert_eq!(back.unit, "µm", "{}", p.display());
+            assert_eq!(back.max_value, v.max_value, "{}", p.display());
+        }
+    }
+}
+
+#[test]
+fn channels_round_trip_as_hyperstack_and_4d_nrrd() {
+    let d = scratch("io_roundtrip_channels");
+    let vols: Vec<Volume> = (0..3)
+        .map(|c| {
+            Volume::new(
+                format!("c{c}"),
+                [4, 3, 2],
+                Voxels::U16((0..24).map(|i| (i + 100 * c) as u16).collect()),
+            )
+            .unwrap()
+        })
+        .collect();
+    let refs: Vec<&Volume> = vols.iter().collect();
+    for (name, gzip) in [("h.tif", false), ("h.nrrd", false), ("hz.nrrd", true)] {
+        let p = d.join(name);
+        io::write_channels(&p, &refs, io::WriteOptions { gzip }).unwrap();
+        let ds = io::open(&p).unwrap();
+        assert_eq!(ds.info.channels.len(), 3, "{name}");
+        for (c, v) in vols.iter().enumerate() {
+            let back = ds.read(c, 0).unwrap();
+            assert_eq!(back.voxels, v.voxels, "{name} channel {c}");
+            assert_eq!(back.name, format!("{name}_Ch{}", c + 1));
+        }
+    }
+}
+
+#[test]
+fn masks_and_labels_round_trip() {
+    let d = scratch("io_roundtrip_masks");
+    let dims = [6, 4, 3];
+    let mask = Mask {
+        dims,
+        data: (0..72)
+            .map(|i| if i % 3 == 0 { 255 } else { (i % 7) as u8 })
+            .collect(),
+    };
+    for name in ["a.msk", "a.nrrd", "a.tif"] {
+        let p = d.join(name);
+        io::write_mask(&p, &mask, [1.0, 1.0, 3.0]).unwrap();
+        assert_eq!(io::read_mask(&p).unwrap(), mask, "{name}");
+    }
+    let labels = LabelVolume {
+        dims,
+        spacing: [1.0, 2.0, 3.0],
+        labels: (0..72u32).map(|i| i.wrapping_mul(2_654_435_761)).collect(),
+    };
+    for name in ["a.lbl", "b.nrrd", "a32.tif"] {
+        let p = d.join(name);
+        io::write_labels(&p, &labels).unwrap();
+        let back = io::read_labels(&p).unwrap();
+        assert_eq!(back.labels, labels.labels, "{name}");
+        assert_eq!(back.dims, dims);
+        assert_eq!(back.spacing, labels.spacing, "{name}");
+    }
+    // A mask must be uint8: a label file is refused.
+    let e = io::read_mask(&d.join("a.lbl")).unwrap_err().to_string();
+    assert!(e.contains("a.lbl") && e.contains("uint8"), "{e}");
+}
