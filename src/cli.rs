@@ -106,9 +106,20 @@ pub struct ConvertArgs {
     /// Write only this time point (0-based); default all (TIFF) — NRRD needs one.
     #[arg(long, value_name = "T")]
     pub time: Option<usize>,
-    /// gzip-compress NRRD output.
-    #[arg(long)]
-    pub gzip: bool,
+    /// Compression: none (default), lzw (TIFF only), deflate (TIFF Deflate, NRRD gzip).
+    #[arg(long, value_enum, default_value_t = Compress::None, value_name = "KIND")]
+    pub compress: Compress,
+}
+
+/// `convert --compress` kinds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Compress {
+    /// Uncompressed.
+    None,
+    /// LZW with predictor (TIFF).
+    Lzw,
+    /// Deflate with predictor (TIFF) or gzip (NRRD).
+    Deflate,
 }
 
 /// `doctor` options.

@@ -17,6 +17,8 @@ mod cli;
 mod io_real;
 #[path = "it/io_roundtrip.rs"]
 mod io_roundtrip;
+#[path = "it/io_tiff.rs"]
+mod io_tiff;
 #[path = "it/kernels.rs"]
 mod kernels;
 #[path = "it/render_target.rs"]

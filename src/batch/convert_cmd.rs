@@ -1,8 +1,9 @@
 //! `fluorender convert INPUT -o OUTPUT [--channel C] [--time T] [--gzip]`: one channel in memory
 //! at a time.
 
-use crate::cli::ConvertArgs;
+use crate::cli::{Compress, ConvertArgs};
 use crate::io;
+use crate::io::tiff::write::Compression;
 use std::borrow::Cow;
 
 pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
@@ -28,6 +29,28 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     let Some(ch0) = info.channels.get(channels[0]) else {
         anyhow::bail!("{}: no channel to convert", args.input.display());
     };
+    let is_tiff = matches!(
+        args.output
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref(),
+        Some("tif" | "tiff")
+    );
+    if args.compress == Compress::Lzw && !is_tiff {
+        return Err(crate::batch::UsageError(
+            "--compress lzw is for TIFF output; NRRD takes --compress deflate (gzip)".into(),
+        )
+        .into());
+    }
+    let opts = io::WriteOptions {
+        gzip: args.compress == Compress::Deflate,
+        tiff_compression: match args.compress {
+            Compress::None => Compression::None,
+            Compress::Lzw => Compression::Lzw,
+            Compress::Deflate => Compression::Deflate,
+        },
+    };
     let start = std::time::Instant::now();
     let mut get = |c: usize, t: usize| -> Result<Cow<'_, crate::volume::Volume>, io::Fault> {
         ds.read(channels[c], times[t])
@@ -43,7 +66,7 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
         channels.len(),
         times.len(),
         &mut get,
-        io::WriteOptions { gzip: args.gzip },
+        opts,
     )?;
     eprintln!(
         "fluorender convert: {} → {}: {} channel(s) × {} time point(s) of {}×{}×{} {:?} in {} ms",

@@ -738,6 +738,8 @@ pub fn write_volume(path: &Path, vol: &Volume) -> Result<(), IoError> {
 pub struct WriteOptions {
     /// gzip-compress NRRD data.
     pub gzip: bool,
+    /// TIFF strip compression.
+    pub tiff_compression: tiff::write::Compression,
 }
 
 /// Writes volumes of the same dims and sample type as the channels of one file (TIFF:
@@ -819,6 +821,7 @@ pub fn write_streamed<'a>(
             frames,
             spacing,
             unit: unit.to_string(),
+            compression: opts.tiff_compression,
         };
         tiff::write::write(path, &plan, |c, t, w| {
             let v = get(c, t)?;
@@ -926,6 +929,7 @@ pub fn write_mask(path: &Path, m: &Mask, spacing: [f64; 3]) -> Result<(), IoErro
                 frames: 1,
                 spacing,
                 unit: String::new(),
+                compression: tiff::write::Compression::None,
             };
             tiff::write::write(path, &plan, |_, _, w| {
                 w.write_all(&m.data).map_err(Fault::Io)?;
@@ -994,6 +998,7 @@ pub fn write_labels(path: &Path, l: &LabelVolume) -> Result<(), IoError> {
                 frames: 1,
                 spacing: l.spacing,
                 unit: String::new(),
+                compression: tiff::write::Compression::None,
             };
             tiff::write::write(path, &plan, |_, _, w| {
                 tiff::write::put_le(w, &l.labels, |x| x.swap_bytes()).map_err(Fault::Io)?;

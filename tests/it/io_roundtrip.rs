@@ -75,7 +75,15 @@ fn channels_round_trip_as_hyperstack_and_4d_nrrd() {
     let refs: Vec<&Volume> = vols.iter().collect();
     for (name, gzip) in [("h.tif", false), ("h.nrrd", false), ("hz.nrrd", true)] {
         let p = d.join(name);
-        io::write_channels(&p, &refs, io::WriteOptions { gzip }).unwrap();
+        io::write_channels(
+            &p,
+            &refs,
+            io::WriteOptions {
+                gzip,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let ds = io::open(&p).unwrap();
         assert_eq!(ds.info.channels.len(), 3, "{name}");
         for (c, v) in vols.iter().enumerate() {
@@ -117,4 +125,55 @@ fn masks_and_labels_round_trip() {
     // A mask must be uint8: a label file is refused.
     let e = io::read_mask(&d.join("a.lbl")).unwrap_err().to_string();
     assert!(e.contains("a.lbl") && e.contains("uint8"), "{e}");
+}
+
+#[test]
+fn compressed_tiff_round_trips() {
+    use fluorender::io::tiff::write::Compression;
+    let d = scratch("io_roundtrip_compressed");
+    // Tall enough for several strips per page.
+    let dims = [300, 500, 2];
+    let n = 300 * 500 * 2;
+    let vols = [
+        Volume::new(
+            "c8",
+            dims,
+            Voxels::U8((0..n).map(|i| ((i / 7) % 251) as u8).collect()),
+        )
+        .unwrap(),
+        Volume::new(
+            "c16",
+            dims,
+            Voxels::U16((0..n).map(|i| ((i * 3) % 4096) as u16).collect()),
+        )
+        .unwrap(),
+        Volume::new(
+            "cf",
+            dims,
+            Voxels::F32((0..n).map(|i| (i % 1000) as f32 / 7.0).collect()),
+        )
+        .unwrap(),
+    ];
+    for v in &vols {
+        for (tag, c) in [("lzw", Compression::Lzw), ("zip", Compression::Deflate)] {
+            let p = d.join(format!("{}_{tag}.tif", v.name));
+            io::write_channels(
+                &p,
+                &[v],
+                io::WriteOptions {
+                    tiff_compression: c,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let size = std::fs::metadata(&p).unwrap().len();
+            assert!(
+                size < (n * v.voxels.sample_type().bytes()) as u64,
+                "{} not compressed",
+                p.display()
+            );
+            let back = io::read_volume(&p, None, None).unwrap();
+            assert_eq!(back.voxels, v.voxels, "{}", p.display());
+        }
+    }
 }
