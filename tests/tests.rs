@@ -13,6 +13,8 @@ mod support;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/io_nrrd.rs"]
+mod io_nrrd;
 #[path = "it/io_real.rs"]
 mod io_real;
 #[path = "it/io_roundtrip.rs"]

@@ -682,7 +682,13 @@ impl NrrdReader {
         }
         let last = match h.channel_axis {
             None => true,
-            Some(0) => true,
+            Some(0) => {
+                // Skip the other channels' values after the last one read.
+                let rest = ((nc - 1 - c) * es) as u64;
+                std::io::copy(&mut (&mut r).take(rest), &mut std::io::sink())
+                    .map_err(stream_err)?;
+                true
+            }
             Some(_) => c + 1 == nc,
         };
         if last && h.byte_skip == 0 && matches!(h.encoding, Encoding::Gzip | Encoding::Bzip2) {
