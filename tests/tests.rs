@@ -13,6 +13,8 @@ mod support;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/io_bad.rs"]
+mod io_bad;
 #[path = "it/io_nrrd.rs"]
 mod io_nrrd;
 #[path = "it/io_real.rs"]

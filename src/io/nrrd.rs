@@ -463,7 +463,25 @@ pub fn read_header(path: &Path) -> Result<NrrdHeader, Fault> {
         byte_skip,
         content: get("content").map(str::to_string),
     };
-    // Raw data must be in the file: checked now so nothing is allocated for a lie.
+    // Raw data must be in the file, and gzip data could expand to the sizes (Deflate expands
+    // at most ~1032×): checked now so nothing is allocated for a lie.
+    if h.encoding == Encoding::Gzip && h.byte_skip == 0 {
+        let len = if h.data_path == path {
+            file_len.saturating_sub(h.data_offset)
+        } else {
+            std::fs::metadata(&h.data_path)
+                .map_err(|e| {
+                    Fault::Invalid(format!("NRRD data file {}: {e}", h.data_path.display()))
+                })?
+                .len()
+        };
+        let need = h.values().saturating_mul(h.scalar.bytes() as u64);
+        if len.saturating_mul(1100).saturating_add(4096) < need {
+            return Err(Fault::Truncated(format!(
+                "NRRD sizes need {need} bytes, {len} gzip bytes cannot hold them"
+            )));
+        }
+    }
     if h.encoding == Encoding::Raw {
         let len = if h.data_path == path {
             file_len
@@ -507,7 +525,8 @@ pub enum Out {
 }
 
 fn open_stream(h: &NrrdHeader) -> Result<Box<dyn Read>, Fault> {
-    let mut f = std::fs::File::open(&h.data_path).map_err(Fault::Io)?;
+    let mut f = std::fs::File::open(&h.data_path)
+        .map_err(|e| Fault::Invalid(format!("NRRD data file {}: {e}", h.data_path.display())))?;
     let len = f.metadata().map_err(Fault::Io)?.len();
     let mut start = h.data_offset;
     let need = h.values() * h.scalar.bytes() as u64;

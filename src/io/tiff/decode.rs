@@ -309,6 +309,60 @@ fn geometry(ifd: &Ifd) -> Geometry {
     }
 }
 
+/// Checks, before anything is allocated, that the chunks of sample plane `s` of a page exist,
+/// lie inside the file, and could hold the page (uncompressed: every byte; compressed: at most
+/// the codec's largest expansion), so a lying header is refused without allocating.
+pub fn check_page(file_len: u64, ifd: &Ifd, s: usize) -> Result<(), Fault> {
+    check_codec(ifd)?;
+    let g = geometry(ifd);
+    let plane = if ifd.planar == 2 { s } else { 0 };
+    let first = plane * g.per_plane;
+    let need_chunks = first + g.per_plane;
+    if ifd.offsets.len() < need_chunks
+        || (ifd.counts.len() < need_chunks && !(ifd.compression == 1 && ifd.counts.is_empty()))
+    {
+        return Err(Fault::Invalid(format!(
+            "page lists {} strip/tile offsets and {} byte counts, needs {need_chunks}",
+            ifd.offsets.len(),
+            ifd.counts.len()
+        )));
+    }
+    let page_bytes =
+        ifd.width as u64 * ifd.height as u64 * ifd.chunk_spp() as u64 * ifd.sample_bytes() as u64;
+    let mut stored = 0u64;
+    for i in first..need_chunks {
+        let off = ifd.offsets[i];
+        let count = ifd
+            .counts
+            .get(i)
+            .copied()
+            .unwrap_or(page_bytes / g.per_plane.max(1) as u64);
+        if !crate::io::source::fits(off, count, file_len) {
+            return Err(Fault::Truncated(format!(
+                "strip/tile {i} (byte {off}, {count} bytes) lies past the end of the file ({file_len} bytes)"
+            )));
+        }
+        stored = stored.saturating_add(count);
+    }
+    let ratio: u64 = match ifd.compression {
+        1 => 1,
+        32773 => 128,
+        8 | 32946 => 1100,
+        _ => 4100,
+    };
+    if ifd.compression != 1 && stored.saturating_mul(ratio).saturating_add(4096) < page_bytes {
+        return Err(Fault::Truncated(format!(
+            "a {page_bytes}-byte page stored in {stored} compressed bytes is impossible"
+        )));
+    }
+    if ifd.compression == 1 && stored < page_bytes && ifd.tile.is_none() {
+        return Err(Fault::Truncated(format!(
+            "page needs {page_bytes} bytes, its strips hold {stored}"
+        )));
+    }
+    Ok(())
+}
+
 /// Reads and decodes chunk `idx` into `out` (exactly `out.len()` bytes expected).
 fn read_chunk(src: &Source, ifd: &Ifd, idx: usize, out: &mut [u8]) -> Result<(), Fault> {
     let off = *ifd.offsets.get(idx).ok_or_else(|| {

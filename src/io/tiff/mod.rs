@@ -376,6 +376,9 @@ impl TiffReader {
         let planes: Vec<(usize, usize)> = (0..d as usize)
             .map(|z| self.page_of(0, z, 0))
             .collect::<Result<_, _>>()?;
+        for &(p, s) in &planes {
+            decode::check_page(self.src.len(), &self.pages[p], s)?;
+        }
         let mut v = vec![0u32; n];
         v.par_chunks_mut(plane.max(1))
             .zip(planes.par_iter())
@@ -401,6 +404,9 @@ impl ChannelReader for TiffReader {
         let planes: Vec<(usize, usize)> = (0..d as usize)
             .map(|z| self.page_of(c, z, t))
             .collect::<Result<_, _>>()?;
+        for &(p, s) in &planes {
+            decode::check_page(self.src.len(), &self.pages[p], s)?;
+        }
         let src = &self.src;
         let le = self.le;
         let pages = &self.pages;
