@@ -523,17 +523,25 @@ impl Dataset {
             .read(c, t, &self.settings.limits, &progress)
             .map_err(|f| f.at(&path))?;
         progress.finish();
-        let mut vol =
-            Volume::new(ch.name.clone(), ch.dims, voxels).map_err(|e| IoError::Invalid {
-                path: path.clone(),
-                reason: e.to_string(),
-            })?;
-        vol.spacing = ch.spacing;
-        vol.unit = ch.unit.clone();
-        if let Some(m) = self.header_max {
-            vol.max_value = m;
+        let want = ch.dims.iter().map(|&d| d as usize).product::<usize>();
+        if voxels.len() != want {
+            return Err(IoError::Invalid {
+                path,
+                reason: format!("read {} voxels for dims {:?}", voxels.len(), ch.dims),
+            });
         }
-        Ok(vol)
+        // The header's max_value (8-bit, ImageJ max=) spares the scan.
+        let max_value = self
+            .header_max
+            .unwrap_or_else(|| crate::volume::default_max_value(&voxels));
+        Ok(Volume {
+            name: ch.name.clone(),
+            dims: ch.dims,
+            spacing: ch.spacing,
+            unit: ch.unit.clone(),
+            voxels,
+            max_value,
+        })
     }
 
     fn source_of(&self, t: usize) -> PathBuf {

@@ -266,15 +266,27 @@ impl Volume {
 
 /// `max_value` as FluoRender derives it when a file gives none.
 pub fn default_max_value(voxels: &Voxels) -> f64 {
+    use rayon::prelude::*;
+    // Scanned in parallel: a load of a 16-bit channel is otherwise dominated by this scan.
+    const CHUNK: usize = 1 << 16;
     match voxels {
         Voxels::U8(_) => 255.0,
-        Voxels::U16(v) => v.iter().copied().max().unwrap_or(0).max(1) as f64,
+        Voxels::U16(v) => v
+            .par_chunks(CHUNK)
+            .map(|c| c.iter().copied().max().unwrap_or(0))
+            .max()
+            .unwrap_or(0)
+            .max(1) as f64,
         Voxels::F32(v) => {
             let m = v
-                .iter()
-                .copied()
-                .filter(|x| x.is_finite())
-                .fold(0.0f32, f32::max);
+                .par_chunks(CHUNK)
+                .map(|c| {
+                    c.iter()
+                        .copied()
+                        .filter(|x| x.is_finite())
+                        .fold(0.0f32, f32::max)
+                })
+                .reduce(|| 0.0f32, f32::max);
             if m > 0.0 {
                 m as f64
             } else {

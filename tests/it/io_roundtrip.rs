@@ -177,3 +177,16 @@ fn compressed_tiff_round_trips() {
         }
     }
 }
+
+#[test]
+#[ignore = "profiling helper: FLUORENDER_PROFILE_FILE=... cargo test --release -- --ignored profile_load"]
+fn profile_load() {
+    let Ok(p) = std::env::var("FLUORENDER_PROFILE_FILE") else {
+        return;
+    };
+    for _ in 0..20 {
+        let t = std::time::Instant::now();
+        let v = io::read_volume(std::path::Path::new(&p), None, None).unwrap();
+        eprintln!("{} ms {}", t.elapsed().as_secs_f64() * 1e3, v.voxel_count());
+    }
+}

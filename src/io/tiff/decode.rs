@@ -202,6 +202,13 @@ fn swap(buf: &mut [u8], sb: usize) {
 fn unpredict_horizontal(buf: &mut [u8], row_bytes: usize, cspp: usize, sb: usize) {
     for row in buf.chunks_exact_mut(row_bytes) {
         match sb {
+            1 if cspp == 1 => {
+                let mut acc = 0u8;
+                for x in row.iter_mut() {
+                    acc = acc.wrapping_add(*x);
+                    *x = acc;
+                }
+            }
             1 => {
                 for i in cspp..row.len() {
                     row[i] = row[i].wrapping_add(row[i - cspp]);
@@ -270,6 +277,36 @@ fn unpredict_float(buf: &mut [u8], row_bytes: usize, cspp: usize, sb: usize) {
     }
 }
 
+/// Undoes horizontal differencing in place (a running sum per sample of a pixel).
+fn prefix_sum_u16(row: &mut [u16], cspp: usize) {
+    if cspp == 1 {
+        let mut acc = 0u16;
+        for x in row.iter_mut() {
+            acc = acc.wrapping_add(*x);
+            *x = acc;
+        }
+    } else {
+        for i in cspp..row.len() {
+            row[i] = row[i].wrapping_add(row[i - cspp]);
+        }
+    }
+}
+
+/// As `prefix_sum_u16` for 32-bit samples.
+fn prefix_sum_u32(row: &mut [u32], cspp: usize) {
+    if cspp == 1 {
+        let mut acc = 0u32;
+        for x in row.iter_mut() {
+            acc = acc.wrapping_add(*x);
+            *x = acc;
+        }
+    } else {
+        for i in cspp..row.len() {
+            row[i] = row[i].wrapping_add(row[i - cspp]);
+        }
+    }
+}
+
 /// Puts decoded chunk bytes (file order) into native order and undoes the predictor.
 fn finish(buf: &mut [u8], ifd: &Ifd, le: bool, row_bytes: usize) {
     let sb = ifd.sample_bytes();
@@ -278,7 +315,35 @@ fn finish(buf: &mut [u8], ifd: &Ifd, le: bool, row_bytes: usize) {
         unpredict_float(buf, row_bytes, cspp, sb);
         return;
     }
-    if le != cfg!(target_endian = "little") {
+    let swap_needed = le != cfg!(target_endian = "little");
+    // Typed fast paths when the chunk is aligned (it is when decoding into a u16/u32 plane).
+    if sb == 2 {
+        if let Ok(v) = bytemuck::try_cast_slice_mut::<u8, u16>(buf) {
+            if swap_needed {
+                v.iter_mut().for_each(|x| *x = x.swap_bytes());
+            }
+            if ifd.predictor == 2 {
+                for row in v.chunks_exact_mut(row_bytes / 2) {
+                    prefix_sum_u16(row, cspp);
+                }
+            }
+            return;
+        }
+    }
+    if sb == 4 {
+        if let Ok(v) = bytemuck::try_cast_slice_mut::<u8, u32>(buf) {
+            if swap_needed {
+                v.iter_mut().for_each(|x| *x = x.swap_bytes());
+            }
+            if ifd.predictor == 2 {
+                for row in v.chunks_exact_mut(row_bytes / 4) {
+                    prefix_sum_u32(row, cspp);
+                }
+            }
+            return;
+        }
+    }
+    if swap_needed {
         swap(buf, sb);
     }
     if ifd.predictor == 2 {
