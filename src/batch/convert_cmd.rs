@@ -68,8 +68,10 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
         &mut get,
         opts,
     )?;
+    let peak = io::bench::peak_rss_bytes()
+        .map_or("?".to_string(), |b| format!("{:.1}", b as f64 / 1048576.0));
     eprintln!(
-        "fluorender convert: {} → {}: {} channel(s) × {} time point(s) of {}×{}×{} {:?} in {} ms",
+        "fluorender convert: {} → {}: {} channel(s) × {} time point(s) of {}×{}×{} {:?} in {} ms, peak memory {peak} MiB",
         args.input.display(),
         args.output.display(),
         channels.len(),
