@@ -61,6 +61,8 @@ pub struct Ome {
     pub channel_names: Vec<Option<String>>,
     /// (IFD, FirstZ, FirstC, FirstT, PlaneCount) of each TiffData.
     pub tiff_data: Vec<[Option<usize>; 5]>,
+    /// The `UUID/@FileName` of each TiffData (multi-file sets name other files).
+    pub tiff_files: Vec<Option<String>>,
 }
 
 /// Parses OME-XML (returns None when `desc` is not OME).
@@ -132,6 +134,12 @@ pub fn ome(desc: &str) -> Result<Option<Ome>, Fault> {
                     a("FirstT"),
                     a("PlaneCount"),
                 ]);
+                let file = n
+                    .children()
+                    .find(|u| u.tag_name().name() == "UUID")
+                    .and_then(|u| u.attribute("FileName"))
+                    .map(str::to_string);
+                o.tiff_files.push(file);
             }
             _ => {}
         }
@@ -172,7 +180,14 @@ impl Ome {
     }
 
     /// Page of every plane, indexed `(t · C + c) · Z + z`, for `sizes` = (Z, C planes, T).
-    pub fn page_table(&self, sizes: [usize; 3], pages: usize) -> Vec<Option<usize>> {
+    /// TiffData naming another file of a multi-file set are skipped (a set that names a single
+    /// file is taken to be this file, even renamed).
+    pub fn page_table(
+        &self,
+        sizes: [usize; 3],
+        pages: usize,
+        this_file: &str,
+    ) -> Vec<Option<usize>> {
         let total = sizes.iter().product::<usize>();
         let mut table = vec![None; total];
         let put = |table: &mut Vec<Option<usize>>, plane: usize, page: usize| {
@@ -187,7 +202,23 @@ impl Ome {
             }
             return table;
         }
-        for td in &self.tiff_data {
+        let mut names: Vec<&str> = self
+            .tiff_files
+            .iter()
+            .flatten()
+            .map(String::as_str)
+            .collect();
+        names.sort_unstable();
+        names.dedup();
+        let multi_file = names.len() > 1;
+        for (k, td) in self.tiff_data.iter().enumerate() {
+            if multi_file {
+                if let Some(Some(f)) = self.tiff_files.get(k) {
+                    if f != this_file {
+                        continue;
+                    }
+                }
+            }
             let [ifd, fz, fc, ft, count] = *td;
             let start = self.plane_index(fz.unwrap_or(0), fc.unwrap_or(0), ft.unwrap_or(0), sizes);
             let all = ifd.is_none() && fz.is_none() && fc.is_none() && ft.is_none();
@@ -240,11 +271,24 @@ mod tests {
         let o = ome(xml).unwrap().unwrap();
         assert_eq!(o.size, [4, 3, 2, 3, 1]);
         assert_eq!(o.channel_names[0].as_deref(), Some("dapi"));
-        let t = o.page_table([2, 3, 1], 6);
+        let t = o.page_table([2, 3, 1], 6, "x.ome.tif");
         // C fastest: page 1 is (z 0, c 1), page 3 is (z 1, c 0).
         assert_eq!(t[2], Some(1)); // c1 z0
         assert_eq!(t[1], Some(3)); // c0 z1
         assert!(ome("<x/>").unwrap().is_none());
+    }
+
+    #[test]
+    fn multi_file_ome_keeps_only_this_file() {
+        let xml = r#"<OME><Image><Pixels DimensionOrder="XYZCT" SizeX="2" SizeY="2" SizeZ="1" SizeC="2" SizeT="1">
+         <TiffData FirstC="0" IFD="0" PlaneCount="1"><UUID FileName="a.ome.tif">u1</UUID></TiffData>
+         <TiffData FirstC="1" IFD="0" PlaneCount="1"><UUID FileName="b.ome.tif">u2</UUID></TiffData>
+         </Pixels></Image></OME>"#;
+        let o = ome(&format!("<?xml version=\"1.0\"?>{xml}"))
+            .unwrap()
+            .unwrap();
+        assert_eq!(o.page_table([1, 2, 1], 1, "a.ome.tif"), vec![Some(0), None]);
+        assert_eq!(o.page_table([1, 2, 1], 1, "b.ome.tif"), vec![None, Some(0)]);
     }
 
     #[test]

@@ -116,7 +116,11 @@ impl TiffReader {
                 )));
             }
             let cplanes = if spp > 1 { sc.div_ceil(spp).max(1) } else { sc };
-            let table = o.page_table([sz, cplanes, st], pages.len());
+            let this = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let table = o.page_table([sz, cplanes, st], pages.len(), &this);
             for (i, &p) in table.iter().enumerate() {
                 if let Some(p) = p {
                     if !pages[p].same_shape(&first) {
