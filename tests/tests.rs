@@ -15,6 +15,8 @@ mod bridge;
 mod cli;
 #[path = "it/io_bad.rs"]
 mod io_bad;
+#[path = "it/io_cli.rs"]
+mod io_cli;
 #[path = "it/io_lazy.rs"]
 mod io_lazy;
 #[path = "it/io_nrrd.rs"]

@@ -736,7 +736,7 @@ fn writable(path: &Path) -> Result<&'static str, IoError> {
 }
 
 /// Writes one volume, by extension: `.tif/.tiff` (ImageJ TIFF with spacing and unit),
-/// `.nrrd/.nhdr` (NRRD, attached raw data).
+/// `.nrrd` (NRRD, attached raw data), `.nhdr` (detached header + `<stem>.raw`).
 pub fn write_volume(path: &Path, vol: &Volume) -> Result<(), IoError> {
     write_channels(path, &[vol], WriteOptions::default())
 }

@@ -878,7 +878,7 @@ pub struct NrrdPlan {
     pub encoding: Encoding,
 }
 
-/// Writes a NRRD (attached data, little-endian); `block(c, w)` writes channel `c`'s samples as
+/// Writes a NRRD (little-endian; attached data, or for `.nhdr` a detached `<stem>.raw[.gz]`); `block(c, w)` writes channel `c`'s samples as
 /// little-endian bytes. Channels go on a 4th axis (`kinds: … list`).
 pub fn write(
     path: &Path,
@@ -922,15 +922,27 @@ pub fn write(
         head += &format!("units: {u} {u} {u}{}\n", if four { " \"\"" } else { "" });
     }
     head += "endian: little\n";
-    head += &format!(
-        "encoding: {}\n\n",
-        if plan.encoding == Encoding::Gzip {
-            "gzip"
-        } else {
-            "raw"
-        }
-    );
-    out.write_all(head.as_bytes()).map_err(Fault::Io)?;
+    let gzip = plan.encoding == Encoding::Gzip;
+    head += &format!("encoding: {}\n", if gzip { "gzip" } else { "raw" });
+    // A `.nhdr` is a detached header: the data go to `<stem>.raw[.gz]` beside it.
+    let detached = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("nhdr"));
+    if detached {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let name = format!("{stem}.raw{}", if gzip { ".gz" } else { "" });
+        head += &format!("data file: {name}\n");
+        out.write_all(head.as_bytes()).map_err(Fault::Io)?;
+        out.flush().map_err(Fault::Io)?;
+        let data = std::fs::File::create(path.with_file_name(&name)).map_err(Fault::Io)?;
+        out = std::io::BufWriter::with_capacity(1 << 20, data);
+    } else {
+        head += "\n";
+        out.write_all(head.as_bytes()).map_err(Fault::Io)?;
+    }
     if plan.encoding == Encoding::Gzip {
         let mut gz = flate2::write::GzEncoder::new(out, flate2::Compression::new(6));
         for c in 0..plan.channels.max(1) {
