@@ -50,6 +50,7 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
             Compress::Lzw => Compression::Lzw,
             Compress::Deflate => Compression::Deflate,
         },
+        bigtiff: None,
     };
     let start = std::time::Instant::now();
     let mut get = |c: usize, t: usize| -> Result<Cow<'_, crate::volume::Volume>, io::Fault> {

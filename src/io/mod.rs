@@ -717,12 +717,16 @@ pub fn side_file(
 
 /// Reads channel `channel` (default 0) at time `time` (default 0) of any readable file, with
 /// FluoRender's name, spacing, unit and `max_value`.
+///
+/// For a file of a `_T` time sequence the default time point is that file's own.
 pub fn read_volume(
     path: &Path,
     channel: Option<usize>,
     time: Option<usize>,
 ) -> Result<Volume, IoError> {
-    open(path)?.read(channel.unwrap_or(0), time.unwrap_or(0))
+    let ds = open(path)?;
+    let t = time.unwrap_or_else(|| ds.info.sequence.iter().position(|p| p == path).unwrap_or(0));
+    ds.read(channel.unwrap_or(0), t)
 }
 
 fn writable(path: &Path) -> Result<&'static str, IoError> {
@@ -748,6 +752,8 @@ pub struct WriteOptions {
     pub gzip: bool,
     /// TIFF strip compression.
     pub tiff_compression: tiff::write::Compression,
+    /// Force BigTIFF on or off (`None`: only past 4 GiB).
+    pub bigtiff: Option<bool>,
 }
 
 /// Writes volumes of the same dims and sample type as the channels of one file (TIFF:
@@ -830,6 +836,7 @@ pub fn write_streamed<'a>(
             spacing,
             unit: unit.to_string(),
             compression: opts.tiff_compression,
+            bigtiff: opts.bigtiff,
         };
         tiff::write::write(path, &plan, |c, t, w| {
             let v = get(c, t)?;
@@ -938,6 +945,7 @@ pub fn write_mask(path: &Path, m: &Mask, spacing: [f64; 3]) -> Result<(), IoErro
                 spacing,
                 unit: String::new(),
                 compression: tiff::write::Compression::None,
+                bigtiff: None,
             };
             tiff::write::write(path, &plan, |_, _, w| {
                 w.write_all(&m.data).map_err(Fault::Io)?;
@@ -1007,6 +1015,7 @@ pub fn write_labels(path: &Path, l: &LabelVolume) -> Result<(), IoError> {
                 spacing: l.spacing,
                 unit: String::new(),
                 compression: tiff::write::Compression::None,
+                bigtiff: None,
             };
             tiff::write::write(path, &plan, |_, _, w| {
                 tiff::write::put_le(w, &l.labels, |x| x.swap_bytes()).map_err(Fault::Io)?;

@@ -179,6 +179,38 @@ fn compressed_tiff_round_trips() {
 }
 
 #[test]
+fn bigtiff_written_round_trips() {
+    use fluorender::io::tiff::write::Compression;
+    let d = scratch("io_roundtrip_bigtiff");
+    let vols = volumes();
+    let refs: Vec<&Volume> = vols[1..2].iter().collect();
+    for (name, c) in [
+        ("big.tif", Compression::None),
+        ("big_lzw.tif", Compression::Lzw),
+    ] {
+        let p = d.join(name);
+        io::write_channels(
+            &p,
+            &[refs[0], refs[0]],
+            io::WriteOptions {
+                tiff_compression: c,
+                bigtiff: Some(true),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            &std::fs::read(&p).unwrap()[..4],
+            b"II\x2b\x00",
+            "{name} is BigTIFF"
+        );
+        let ds = io::open(&p).unwrap();
+        assert_eq!(ds.info.channels.len(), 2);
+        assert_eq!(ds.read(1, 0).unwrap().voxels, refs[0].voxels, "{name}");
+    }
+}
+
+#[test]
 #[ignore = "profiling helper: FLUORENDER_PROFILE_FILE=... cargo test --release -- --ignored profile_load"]
 fn profile_load() {
     let Ok(p) = std::env::var("FLUORENDER_PROFILE_FILE") else {

@@ -26,6 +26,8 @@ pub struct Plan {
     pub unit: String,
     /// Compression of the strips.
     pub compression: Compression,
+    /// BigTIFF: `None` when the file would pass 4 GiB.
+    pub bigtiff: Option<bool>,
 }
 
 /// Strip compression written.
@@ -143,7 +145,9 @@ pub fn write(
     let (c, t, z) = (plan.channels.max(1), plan.frames.max(1), d.max(1) as usize);
     let pages = c * z * t;
     let data = plane * pages as u64;
-    let big = data + pages as u64 * 400 + 4096 + data / 8 > u32::MAX as u64;
+    let big = plan
+        .bigtiff
+        .unwrap_or(data + pages as u64 * 400 + 4096 + data / 8 > u32::MAX as u64);
     let file = std::fs::File::create(path).map_err(Fault::Io)?;
     let mut out = BufWriter::with_capacity(1 << 20, file);
     let head = if big { 16 } else { 8 };
