@@ -177,7 +177,10 @@ impl Default for Limits {
 impl Limits {
     /// Checks a channel of `dims` × `st` fits; returns the voxel count.
     pub fn check_voxels(&self, dims: [u32; 3], st: SampleType) -> Result<usize, Fault> {
-        let n = dims.iter().map(|&d| d as u64).product::<u64>();
+        let n = dims
+            .iter()
+            .try_fold(1u64, |a, &d| a.checked_mul(d as u64))
+            .unwrap_or(u64::MAX);
         let need = n.saturating_mul(st.bytes() as u64);
         if need > self.max_bytes || n > usize::MAX as u64 / 8 {
             return Err(Fault::TooLarge {

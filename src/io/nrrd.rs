@@ -200,7 +200,9 @@ impl NrrdHeader {
 
     /// Values in the array.
     pub fn values(&self) -> u64 {
-        self.sizes.iter().map(|&s| s as u64).product()
+        self.sizes
+            .iter()
+            .fold(1u64, |a, &s| a.saturating_mul(s as u64))
     }
 }
 
@@ -615,13 +617,12 @@ impl NrrdReader {
     ) -> Result<Out, Fault> {
         let h = &self.header;
         let dims = h.dims();
-        let n = dims.iter().map(|&d| d as usize).product::<usize>();
         let st = match want {
             Want::Vox => h.scalar.sample_type(),
             Want::Mask => SampleType::U8,
             Want::Labels => SampleType::F32,
         };
-        limits.check_voxels(dims, st)?;
+        let n = limits.check_voxels(dims, st)?;
         let nc = h.channels();
         if c >= nc {
             return Err(Fault::NoChannel(c, nc));

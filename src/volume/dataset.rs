@@ -34,7 +34,11 @@ pub struct ChannelInfo {
 impl ChannelInfo {
     /// Bytes of one time point of this channel once loaded.
     pub fn bytes(&self) -> u64 {
-        self.dims.iter().map(|&d| d as u64).product::<u64>() * self.sample_type.bytes() as u64
+        self.dims
+            .iter()
+            .fold(self.sample_type.bytes() as u64, |a, &d| {
+                a.saturating_mul(d as u64)
+            })
     }
 
     /// FluoRender's `scalar_scale` for a given `max_value` (see `Volume::scalar_scale`).

@@ -377,9 +377,30 @@ fn geometry(ifd: &Ifd) -> Geometry {
 /// Checks, before anything is allocated, that the chunks of sample plane `s` of a page exist,
 /// lie inside the file, and could hold the page (uncompressed: every byte; compressed: at most
 /// the codec's largest expansion), so a lying header is refused without allocating.
-pub fn check_page(file_len: u64, ifd: &Ifd, s: usize) -> Result<(), Fault> {
+pub fn check_page(file_len: u64, ifd: &Ifd, s: usize, max_bytes: u64) -> Result<(), Fault> {
     check_codec(ifd)?;
     let g = geometry(ifd);
+    // Work buffers: a whole page with all its samples, and one tile.
+    let all_samples =
+        ifd.width as u64 * ifd.height as u64 * ifd.spp as u64 * ifd.sample_bytes() as u64;
+    let tile = ifd.tile.map_or(0, |[_, tl]| g.row_bytes as u64 * tl as u64);
+    for need in [all_samples, tile] {
+        if need > max_bytes {
+            return Err(Fault::TooLarge {
+                need,
+                limit: max_bytes,
+            });
+        }
+    }
+    if let Some([tw, tl]) = ifd.tile {
+        // Tiles far larger than the image are refused (legal, but only a lie needs them).
+        if tw as u64 > ifd.width as u64 + 4096 || tl as u64 > ifd.height as u64 + 4096 {
+            return Err(Fault::Invalid(format!(
+                "tiles of {tw}×{tl} for a {}×{} page",
+                ifd.width, ifd.height
+            )));
+        }
+    }
     let plane = if ifd.planar == 2 { s } else { 0 };
     let first = plane * g.per_plane;
     let need_chunks = first + g.per_plane;

@@ -116,6 +116,12 @@ impl TiffReader {
                 )));
             }
             let cplanes = if spp > 1 { sc.div_ceil(spp).max(1) } else { sc };
+            let planes = sz.checked_mul(cplanes).and_then(|v| v.checked_mul(st));
+            if !matches!(planes, Some(v) if v <= ifd::MAX_PAGES) {
+                return Err(Fault::Invalid(format!(
+                    "OME-XML says {sz} slices × {sc} channels × {st} times"
+                )));
+            }
             let this = path
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
@@ -164,7 +170,13 @@ impl TiffReader {
                 }
                 c = 1;
             }
-            let mut need = c * z * t;
+            let mut need = c
+                .checked_mul(z)
+                .and_then(|v| v.checked_mul(t))
+                .filter(|&v| v <= ifd::MAX_PAGES)
+                .ok_or_else(|| {
+                    Fault::Invalid(format!("ImageJ description says {c} × {z} × {t} images"))
+                })?;
             if c == 1 && z == 1 && t == 1 {
                 // A plain ImageJ stack: `images=` slices.
                 need = images.unwrap_or(1);
@@ -210,7 +222,11 @@ impl TiffReader {
                 f = "tiff-shaped";
                 let lead = shape.len().saturating_sub(if spp > 1 { 3 } else { 2 });
                 let ls = &shape[..lead];
-                let needed = ls.iter().product::<usize>().max(1);
+                let needed = ls
+                    .iter()
+                    .try_fold(1usize, |a, &v| a.checked_mul(v))
+                    .unwrap_or(usize::MAX)
+                    .max(1);
                 if needed <= same {
                     z = needed;
                     strides = [1, 1, z];
@@ -337,7 +353,8 @@ fn expand_contiguous(src: &Source, pages: &mut Vec<Ifd>, images: usize) -> Resul
     if p.compression != 1 || p.tile.is_some() || p.offsets.is_empty() {
         return Ok(());
     }
-    let bytes = p.width as u64 * p.height as u64 * p.spp as u64 * p.sample_bytes() as u64;
+    let bytes =
+        (p.width as u64 * p.height as u64).saturating_mul(p.spp as u64 * p.sample_bytes() as u64);
     let start = p.offsets[0];
     let contiguous = p
         .offsets
@@ -347,7 +364,12 @@ fn expand_contiguous(src: &Source, pages: &mut Vec<Ifd>, images: usize) -> Resul
     if !contiguous {
         return Ok(());
     }
-    let end = start + bytes * images as u64;
+    if images > ifd::MAX_PAGES {
+        return Err(Fault::Invalid(format!(
+            "ImageJ description says {images} images"
+        )));
+    }
+    let end = start.saturating_add(bytes.saturating_mul(images as u64));
     if end > src.len() {
         return Err(Fault::Truncated(format!(
             "ImageJ description says {images} images of {bytes} bytes from byte {start}, the file has {} bytes",
@@ -381,7 +403,12 @@ impl TiffReader {
             .map(|z| self.page_of(0, z, 0))
             .collect::<Result<_, _>>()?;
         for &(p, s) in &planes {
-            decode::check_page(self.src.len(), &self.pages[p], s)?;
+            decode::check_page(
+                self.src.len(),
+                &self.pages[p],
+                s,
+                Limits::default().max_bytes,
+            )?;
         }
         let mut v = vec![0u32; n];
         v.par_chunks_mut(plane.max(1))
@@ -409,7 +436,7 @@ impl ChannelReader for TiffReader {
             .map(|z| self.page_of(c, z, t))
             .collect::<Result<_, _>>()?;
         for &(p, s) in &planes {
-            decode::check_page(self.src.len(), &self.pages[p], s)?;
+            decode::check_page(self.src.len(), &self.pages[p], s, limits.max_bytes)?;
         }
         let src = &self.src;
         let le = self.le;
