@@ -116,7 +116,8 @@ pub(super) fn run(args: &InfoArgs) -> anyhow::Result<()> {
                 files.push(d);
             }
             Err(e) => {
-                if !args.json {
+                // With one file the final error line says it all.
+                if !args.json && args.files.len() > 1 {
                     eprintln!("error: {e}");
                 }
                 files.push(

@@ -642,7 +642,10 @@ impl NrrdReader {
                 }
             }
         };
-        let mut sink = Sink::new(want, h.scalar, n)?;
+        // Compressed and text data grow the output as values arrive, so a header claiming more
+        // than the stream holds allocates only what the stream yields.
+        let grow = h.encoding != Encoding::Raw;
+        let mut sink = Sink::new(want, h.scalar, if grow { 0 } else { n })?;
         let es = h.scalar.bytes();
         let mut r = open_stream(h)?;
         if h.encoding == Encoding::Ascii {
@@ -664,6 +667,7 @@ impl NrrdReader {
                     let v: f64 = tok.parse().map_err(|_| {
                         Fault::Invalid(format!("NRRD ascii data: {tok:?} is not a number"))
                     })?;
+                    sink.ensure(idx + 1);
                     sink.put_value(idx, v);
                     idx += 1;
                 }
@@ -690,6 +694,7 @@ impl NrrdReader {
             // The last element of a strided run needs only its own bytes.
             let bytes = ((vals - 1) * stride + 1) * es;
             r.read_exact(&mut buf[..bytes]).map_err(stream_err)?;
+            sink.ensure(idx + vals);
             sink.put_bytes(idx, &buf[..bytes], stride, h.le);
             idx += vals;
             progress.inc((vals * es) as u64);
@@ -787,6 +792,17 @@ impl Sink {
                 SampleType::F32 => Sink::F32(vec![0.0; n], s),
             },
         })
+    }
+
+    /// Makes room for `len` values (amortized growth).
+    fn ensure(&mut self, len: usize) {
+        match self {
+            Sink::U8(o, _) if o.len() < len => o.resize(len, 0),
+            Sink::U16(o, _) if o.len() < len => o.resize(len, 0),
+            Sink::F32(o, _) if o.len() < len => o.resize(len, 0.0),
+            Sink::U32(o, _) if o.len() < len => o.resize(len, 0),
+            _ => {}
+        }
     }
 
     fn put_value(&mut self, i: usize, v: f64) {
