@@ -23,6 +23,15 @@ type Row = (
 );
 
 const EXPECTED: &[Row] = &[
+    // One IFD, five planes back to back (ImageJ's > 4 GB layout).
+    (
+        "imagej_contiguous.tif",
+        [21, 19, 5],
+        1,
+        1,
+        SampleType::U8,
+        &[&[3111612818]],
+    ),
     (
         "f32_lzw_be.tif",
         [21, 19, 4],
@@ -283,6 +292,11 @@ fn imagej_and_ome_calibration_and_names() {
     let v = ij.read(1, 1).unwrap();
     assert_eq!(v.max_value, 3000.0);
     assert!((v.scalar_scale() - 65535.0 / 3000.0).abs() < 1e-12);
+
+    let big = io::open(&dir().join("imagej_contiguous.tif")).unwrap();
+    assert_eq!(big.info.channels[0].dims, [21, 19, 5]);
+    assert_eq!(big.info.channels[0].spacing[2], 0.7);
+    assert_eq!(big.info.channels[0].unit, "micron");
 
     let ome = io::open(&dir().join("ome_tczyx.ome.tif")).unwrap();
     assert_eq!(ome.info.format, "ome-tiff");

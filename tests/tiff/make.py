@@ -85,3 +85,22 @@ for name in sorted(files):
     print(name, axes, a.shape, a.dtype)
     out[name] = (axes, a.shape, str(a.dtype))
 json.dump(out, open('/tmp/io-work/tiff_variants.json', 'w'))
+
+# ImageJ's layout for stacks over 4 GB: one IFD, `images=` planes back to back (made by hand).
+import struct
+planes = ramp(np.uint8, (5, Y, X))
+desc = b'ImageJ=1.53t\nimages=5\nslices=5\nunit=micron\nspacing=0.7\nloop=false\n\0'
+entries = [(256, 4, 1, X), (257, 4, 1, Y), (258, 3, 1, 8), (259, 3, 1, 1), (262, 3, 1, 1),
+           (277, 3, 1, 1), (278, 4, 1, Y)]
+n = len(entries) + 3
+ifd_size = 2 + 12 * n + 4
+data_off = 8 + ifd_size + len(desc)
+entries += [(270, 2, len(desc), 8 + ifd_size), (273, 4, 1, data_off), (279, 4, 1, X * Y)]
+entries.sort()
+blob = b'II' + struct.pack('<HI', 42, 8) + struct.pack('<H', len(entries))
+for tag, typ, cnt, val in entries:
+    blob += struct.pack('<HHIHH', tag, typ, cnt, val, 0) if typ == 3 else struct.pack('<HHII', tag, typ, cnt, val)
+blob += struct.pack('<I', 0) + desc + planes.tobytes()
+open(os.path.join(here, 'imagej_contiguous.tif'), 'wb').write(blob)
+with tifffile.TiffFile(os.path.join(here, 'imagej_contiguous.tif')) as t:
+    print('imagej_contiguous.tif', t.series[0].axes, t.series[0].shape, len(t.pages))
