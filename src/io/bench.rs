@@ -101,7 +101,14 @@ pub fn synthetic(dims: [u32; 3]) -> Volume {
     }
 }
 
-fn time_load(path: &Path, repeats: usize) -> Result<f64, IoError> {
+/// Best load time; with `one_thread` inside a one-thread pool (a per-core figure that other
+/// load on a shared machine disturbs less).
+fn time_load(path: &Path, repeats: usize, one_thread: bool) -> Result<f64, IoError> {
+    if one_thread {
+        if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+            return pool.install(|| time_load(path, repeats, false));
+        }
+    }
     let mut best = f64::INFINITY;
     for _ in 0..repeats.max(1) {
         let t = Instant::now();
@@ -126,20 +133,21 @@ try:
 except Exception:
     nrrd = None
 n = int(sys.argv[1])
-res = {}
-for f in sys.argv[2:]:
-    best = float('inf')
-    for _ in range(n):
-        t = time.perf_counter()
-        if f.endswith('.nrrd'):
-            if nrrd is None:
-                break
-            a, _ = nrrd.read(f)
-        else:
-            a = tifffile.imread(f)
-        best = min(best, time.perf_counter() - t)
-    res[f] = best if best != float('inf') else None
-out['times'] = res
+for key, workers in (('times', None), ('times_1t', 1)):
+    res = {}
+    for f in sys.argv[2:]:
+        best = float('inf')
+        for _ in range(n):
+            t = time.perf_counter()
+            if f.endswith('.nrrd'):
+                if nrrd is None:
+                    break
+                a, _ = nrrd.read(f)
+            else:
+                a = tifffile.imread(f, maxworkers=workers)
+            best = min(best, time.perf_counter() - t)
+        res[f] = best if best != float('inf') else None
+    out[key] = res
 print(json.dumps(out))
 "#;
 
@@ -206,7 +214,9 @@ pub fn io_benchmark(opts: &BenchOptions) -> Result<Value, IoError> {
     };
     let mut out = Vec::new();
     for ((name, _, _), p) in cases.iter().zip(&files) {
-        let secs = time_load(p, opts.repeats)?;
+        let secs = time_load(p, opts.repeats, false)?;
+        let secs_1t = time_load(p, opts.repeats, true)?;
+        let ours_1t = bytes / secs_1t / 1e6;
         let ours = bytes / secs / 1e6;
         let file_bytes = std::fs::metadata(p).map(|m| m.len()).unwrap_or(0);
         let py = python
@@ -224,6 +234,14 @@ pub fn io_benchmark(opts: &BenchOptions) -> Result<Value, IoError> {
             .as_ref()
             .and_then(|p| p["mb_s"].as_f64())
             .map(|m| ours / m);
+        let py_1t = python
+            .as_ref()
+            .and_then(|v| v["times_1t"][p.display().to_string()].as_f64())
+            .map(|s| json!({ "ms": s * 1e3, "mb_s": bytes / s / 1e6 }));
+        let ratio_1t = py_1t
+            .as_ref()
+            .and_then(|p| p["mb_s"].as_f64())
+            .map(|m| ours_1t / m);
         out.push(json!({
             "case": name,
             "file": p.display().to_string(),
@@ -231,6 +249,12 @@ pub fn io_benchmark(opts: &BenchOptions) -> Result<Value, IoError> {
             "fluorender": { "ms": secs * 1e3, "mb_s": ours },
             "python": py,
             "speedup": ratio,
+            // One thread each (tifffile maxworkers=1; pynrrd is single-threaded anyway).
+            "one_thread": {
+                "fluorender": { "ms": secs_1t * 1e3, "mb_s": ours_1t },
+                "python": py_1t,
+                "speedup": ratio_1t,
+            },
         }));
     }
     Ok(json!({
