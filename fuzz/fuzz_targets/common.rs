@@ -22,7 +22,9 @@ pub fn exercise(data: &[u8], ext: &str) {
     }
     let settings = io::IoSettings {
         memory_budget: 64 << 20,
-        limits: io::Limits { max_bytes: 64 << 20 },
+        limits: io::Limits {
+            max_bytes: 64 << 20,
+        },
     };
     if let Ok(ds) = io::open_single(&p, settings) {
         let mut n = 0;

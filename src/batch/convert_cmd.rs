@@ -7,6 +7,15 @@ use crate::io::tiff::write::Compression;
 use std::borrow::Cow;
 
 pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
+    if let (Ok(a), Ok(b)) = (args.input.canonicalize(), args.output.canonicalize()) {
+        if a == b {
+            return Err(crate::batch::UsageError(format!(
+                "{}: the output is the input; write to another file",
+                args.output.display()
+            ))
+            .into());
+        }
+    }
     let ds = io::open(&args.input)?;
     let info = &ds.info;
     let nc = info.channels.len();

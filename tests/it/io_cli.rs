@@ -184,6 +184,23 @@ fn convert_errors() {
         "{}",
         text(&o)
     );
+    let same = d.join("same.tif");
+    std::fs::copy(&src, &same).unwrap();
+    let o = run(
+        &[
+            "convert",
+            &same.display().to_string(),
+            "-o",
+            &same.display().to_string(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert_eq!(
+        std::fs::read(&same).unwrap(),
+        std::fs::read(&src).unwrap(),
+        "input untouched"
+    );
     let o = run(&["info", &d.join("missing.tif").display().to_string()], &[]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(
