@@ -18,6 +18,26 @@
 //! int32 / uint32 / int64 / uint64 / double → f32 (values kept, exact below 2²⁴). Masks are
 //! uint8 and labels uint32 exactly.
 //!
+//! ## Use
+//!
+//! ```no_run
+//! use fluorender::io;
+//! use std::path::Path;
+//! # fn main() -> Result<(), io::IoError> {
+//! // One channel, FluoRender's name / spacing / unit / max_value set:
+//! let vol = io::read_volume(Path::new("zf_ch01.tif"), None, None)?;
+//! io::write_volume(Path::new("zf_ch01.nrrd"), &vol)?;
+//! // Headers only, then channels on demand under the memory budget:
+//! let ds = io::open(Path::new("hyperstack.tif"))?;
+//! for c in 0..ds.info.channels.len() {
+//!     let v = ds.load(c, 0)?; // Arc<Volume>, cached
+//!     let _mask = ds.load_mask(c, 0)?; // <base>[_T<t>][_C<c>].msk beside the data, if any
+//!     println!("{} max {}", v.name, v.max_value);
+//! }
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! ## Names
 //!
 //! A channel's name is FluoRender's: the file name, plus `_Ch<n>` (1-based) when the file has
@@ -40,7 +60,7 @@ use std::sync::{Arc, Mutex};
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
     /// The file could not be opened, read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source} (check the path and its permissions)", path.display())]
     Os {
         /// The file.
         path: PathBuf,
@@ -283,6 +303,30 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_counts_quietly() {
+        let p = Progress::bytes(100, "x");
+        p.inc(40);
+        p.inc(60);
+        p.finish();
+        Progress::none().inc(5);
+    }
+
+    #[test]
+    fn limits_refuse_overflowing_dims() {
+        let l = Limits { max_bytes: 1 << 30 };
+        assert!(l.check_voxels([u32::MAX; 3], SampleType::U8).is_err());
+        assert_eq!(l.check_voxels([4, 4, 4], SampleType::U16).ok(), Some(64));
+        assert!(l
+            .check_voxels([1 << 15, 1 << 15, 2], SampleType::F32)
+            .is_err());
     }
 }
 
