@@ -77,7 +77,7 @@ fn text(d: &Value) -> String {
         _ => "not read".into(),
     };
     let mut s = format!(
-        "{}: {}, {}, {} channel(s), {} time point(s), {}, spacing {} {}, range {}\n",
+        "{}: {}, {}, {} channel(s), {} time point(s), {}, spacing {}{}, range {}\n",
         d["path"].as_str().unwrap_or(""),
         d["format"].as_str().unwrap_or(""),
         dims,
@@ -85,7 +85,11 @@ fn text(d: &Value) -> String {
         d["time_points"],
         d["sample_type"].as_str().unwrap_or(""),
         sp,
-        d["unit"].as_str().unwrap_or(""),
+        d["unit"]
+            .as_str()
+            .filter(|u| !u.is_empty())
+            .map(|u| format!(" {u}"))
+            .unwrap_or_default(),
         range(&d["value_range"]),
     );
     for c in d["channel_info"].as_array().into_iter().flatten() {
