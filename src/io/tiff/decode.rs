@@ -114,6 +114,20 @@ fn lzw(raw: &[u8], out: &mut [u8]) -> Result<usize, Fault> {
 }
 
 fn inflate(raw: &[u8], out: &mut [u8]) -> Result<usize, Fault> {
+    // libdeflate decodes a whole zlib strip into its exact-size buffer fastest; anything it
+    // refuses (raw deflate, padding, a longer stream) goes through flate2.
+    thread_local! {
+        static DECOMPRESSOR: std::cell::RefCell<libdeflater::Decompressor> =
+            std::cell::RefCell::new(libdeflater::Decompressor::new());
+    }
+    let fast = DECOMPRESSOR.with(|d| d.borrow_mut().zlib_decompress(raw, out));
+    match fast {
+        Ok(n) => Ok(n),
+        Err(_) => inflate_stream(raw, out),
+    }
+}
+
+fn inflate_stream(raw: &[u8], out: &mut [u8]) -> Result<usize, Fault> {
     let zlib =
         raw.len() >= 2 && (raw[0] & 0x0f) == 8 && u16::from_be_bytes([raw[0], raw[1]]) % 31 == 0;
     let mut d = flate2::Decompress::new(zlib);
