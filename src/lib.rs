@@ -8,7 +8,8 @@
 //!
 //! | module | role | knows GL/CL? |
 //! |---|---|---|
-//! | [`volume`] | channels, voxels, boxes, the demo atlas | no |
+//! | [`volume`] | channels, voxels, boxes, bricks, the demo atlas | no |
+//! | [`scene`] | channels with render settings, groups, camera, view | no |
 //! | [`assets`] | shader/kernel sources, embedded or from disk | no |
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
 //! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
@@ -25,4 +26,5 @@ pub mod compute;
 pub mod doctor;
 pub mod gpu;
 pub mod render;
+pub mod scene;
 pub mod volume;

@@ -8,3 +8,4 @@
 
 pub mod image_out;
 pub mod preview;
+pub mod slicing;

@@ -41,13 +41,54 @@ pub struct DemoChannel {
     pub name: String,
     /// Display colour (linear RGB in [0, 1]).
     pub color: [f32; 3],
+    /// Size of the full volume.
+    pub dims: [u32; 3],
     /// Where the stored voxels sit in the full volume.
     pub bbox: VoxelBox,
     /// 8-bit voxels of `bbox`, x fastest.
     pub voxels: Vec<u8>,
 }
 
+/// A demo channel used as a voxel source (zeros outside its box).
+pub type DemoChannelSource = DemoChannel;
+
 impl DemoChannel {
+    /// Whether `b` overlaps the stored box (outside it every voxel is 0).
+    pub fn overlaps(&self, b: &VoxelBox) -> bool {
+        (0..3).all(|a| {
+            b.offset[a] < self.bbox.offset[a] + self.bbox.size[a]
+                && self.bbox.offset[a] < b.offset[a] + b.size[a]
+        }) && !b.is_empty()
+            && !self.bbox.is_empty()
+    }
+
+    /// Writes the 8-bit voxels of `b` (any box of the full volume) into `out`.
+    pub fn read_box_u8(&self, b: &VoxelBox, out: &mut [u8]) {
+        out.fill(0);
+        if !self.overlaps(b) {
+            return;
+        }
+        let lo: [u32; 3] = std::array::from_fn(|a| b.offset[a].max(self.bbox.offset[a]));
+        let hi: [u32; 3] = std::array::from_fn(|a| {
+            (b.offset[a] + b.size[a]).min(self.bbox.offset[a] + self.bbox.size[a])
+        });
+        let [bx, by, _] = self.bbox.size.map(|v| v as usize);
+        let row = (hi[0] - lo[0]) as usize;
+        for z in lo[2]..hi[2] {
+            for y in lo[1]..hi[1] {
+                let src = ((z - self.bbox.offset[2]) as usize * by
+                    + (y - self.bbox.offset[1]) as usize)
+                    * bx
+                    + (lo[0] - self.bbox.offset[0]) as usize;
+                let dst = ((z - b.offset[2]) as usize * b.size[1] as usize
+                    + (y - b.offset[1]) as usize)
+                    * b.size[0] as usize
+                    + (lo[0] - b.offset[0]) as usize;
+                out[dst..dst + row].copy_from_slice(&self.voxels[src..src + row]);
+            }
+        }
+    }
+
     /// The channel as a full-size volume of `dims` (zeros outside its box).
     pub fn to_full(&self, dims: [u32; 3]) -> Voxels {
         let mut full = vec![0u8; dims.iter().map(|&d| d as usize).product()];
@@ -270,6 +311,7 @@ impl DemoAtlas {
         }
         DemoChannel {
             name: format!("clone_{index:02}"),
+            dims: self.dims,
             color: self.color(index),
             bbox,
             voxels,
@@ -307,6 +349,34 @@ mod tests {
                 ch.name,
                 ch.bbox
             );
+        }
+    }
+
+    #[test]
+    fn read_box_matches_full_volume() {
+        let atlas = DemoAtlas::default();
+        let ch = atlas.channel(11);
+        let Voxels::U8(full) = ch.to_full(atlas.dims) else {
+            panic!("u8 expected")
+        };
+        for b in [
+            VoxelBox::new([0, 0, 0], [64, 64, 32]),
+            VoxelBox::new([100, 90, 40], [77, 50, 30]),
+            ch.bbox,
+            VoxelBox::new([250, 250, 120], [6, 6, 8]),
+        ] {
+            let mut out = vec![7u8; b.voxel_count()];
+            ch.read_box_u8(&b, &mut out);
+            for z in 0..b.size[2] {
+                for y in 0..b.size[1] {
+                    for x in 0..b.size[0] {
+                        let want = full[(((z + b.offset[2]) * 256 + y + b.offset[1]) * 256
+                            + x
+                            + b.offset[0]) as usize];
+                        assert_eq!(out[((z * b.size[1] + y) * b.size[0] + x) as usize], want);
+                    }
+                }
+            }
         }
     }
 

@@ -5,6 +5,7 @@
 //! derived `scalar_scale` that maps stored values to the normalized intensities every
 //! threshold, offset and brush parameter is expressed in.
 
+pub mod brick;
 pub mod demo;
 
 use serde::Serialize;
