@@ -89,28 +89,136 @@ pub struct DoctorArgs {
 }
 
 /// `render` options.
+///
+/// The view: `--rotate X,Y,Z` turns the data by degrees about the volume centre in FluoRender's
+/// order (about X, then the rotated Y, then the twice-rotated Z); `--rotate 0,0,0` looks down the
+/// volume's −Z axis with X to the right and Y up, in orthographic projection. `--json` prints the
+/// 4×4 matrix that takes voxel coordinates (x, y, z, 1) of each channel to pixel coordinates of
+/// the image (divide by the 4th component; origin top-left, y down).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Render the embedded demo atlas (96 procedural clonal units in a 256×256×128 brain).
-    #[arg(long, required = true)]
-    pub demo: bool,
-    /// Number of demo channels to draw (1..=1024).
-    #[arg(long, default_value_t = crate::volume::demo::DEFAULT_CHANNELS, value_name = "N")]
-    pub channels: usize,
+    /// Render the embedded demo atlas (procedural clonal units in a 256×256×128 brain); the
+    /// optional value is the number of channels (default 96).
+    #[arg(long, num_args = 0..=1, default_missing_value = "96", value_name = "N")]
+    pub demo: Option<usize>,
     /// Output PNG.
-    #[arg(
-        short,
-        long,
-        default_value = "fluorender-demo.png",
-        value_name = "OUT.png"
-    )]
+    #[arg(short, long, default_value = "fluorender.png", value_name = "OUT.png")]
     pub output: PathBuf,
     /// Image size.
     #[arg(long, default_value = "512x512", value_parser = parse_size, value_name = "WxH")]
     pub size: (u32, u32),
+    /// Object rotation in degrees.
+    #[arg(long, default_value = "0,0,0", value_parser = parse_vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub rotate: [f64; 3],
+    /// Zoom factor (FluoRender's scale).
+    #[arg(long, default_value_t = 1.0, value_name = "F")]
+    pub zoom: f64,
+    /// Perspective instead of orthographic projection.
+    #[arg(long)]
+    pub persp: bool,
+    /// How channels combine.
+    #[arg(long, value_enum, default_value_t = crate::scene::MixMode::Composite)]
+    pub mix: crate::scene::MixMode,
+    /// Volume rendering (dvr) or maximum intensity projection (mip) for every channel.
+    #[arg(long, value_enum, value_name = "dvr|mip")]
+    pub mode: Option<crate::scene::RenderMode>,
+    /// 3-D gamma of every channel (FluoRender `3dgamma`; default 0.7).
+    #[arg(long, value_name = "G")]
+    pub gamma: Option<f64>,
+    /// Channel alpha (default 0.705882).
+    #[arg(long, value_name = "A")]
+    pub alpha: Option<f64>,
+    /// Colour every channel with a colormap: rainbow, primary-secondary, hot, cool, diverging,
+    /// monochrome, high-key, low-key, transparency (by intensity).
+    #[arg(long, value_parser = parse_colormap, value_name = "NAME")]
+    pub colormap: Option<u32>,
+    /// Sample rate of every channel (default 2; slices per voxel diagonal, before FluoRender's
+    /// data-size multipliers).
+    #[arg(long, value_name = "R")]
+    pub sample_rate: Option<f64>,
+    /// Channels to show, e.g. `0,3,10-20` (default all).
+    #[arg(long, value_parser = parse_list, value_name = "LIST")]
+    pub channels: Option<Vec<usize>>,
+    /// Largest brick edge in voxels (FluoRender `force_brick_size`).
+    #[arg(long, default_value_t = 256, value_name = "N")]
+    pub brick_size: u32,
+    /// Draw progressively in frames of this many milliseconds (FluoRender's `up_time`) until
+    /// done, and report the first frame; without it the frame is drawn in one go.
+    #[arg(long, value_name = "MS")]
+    pub budget_ms: Option<f64>,
     /// Print what was done as JSON instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Parses `x,y,z`.
+pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{p:?} is not a number"))
+        })
+        .collect::<Result<_, _>>()?;
+    match v.as_slice() {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!("{s:?} is not X,Y,Z, e.g. 30,-45,0")),
+    }
+}
+
+/// Parses `0,3,10-20` into sorted unique indices.
+pub fn parse_list(s: &str) -> Result<Vec<usize>, String> {
+    let mut out = std::collections::BTreeSet::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let bad = || format!("{part:?} is not an index or a range like 3-7");
+        match part.split_once('-') {
+            Some((a, b)) => {
+                let (a, b): (usize, usize) = (
+                    a.trim().parse().map_err(|_| bad())?,
+                    b.trim().parse().map_err(|_| bad())?,
+                );
+                if a > b || b - a > 100_000 {
+                    return Err(bad());
+                }
+                out.extend(a..=b);
+            }
+            None => {
+                out.insert(part.parse().map_err(|_| bad())?);
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err("empty channel list".into());
+    }
+    Ok(out.into_iter().collect())
+}
+
+/// FluoRender 2.34 colormap names → ids (§2.6).
+pub const COLORMAPS: [&str; 9] = [
+    "rainbow",
+    "primary-secondary",
+    "hot",
+    "cool",
+    "diverging",
+    "monochrome",
+    "high-key",
+    "low-key",
+    "transparency",
+];
+
+/// Parses a colormap name (or its id).
+pub fn parse_colormap(s: &str) -> Result<u32, String> {
+    if let Ok(n) = s.parse::<u32>() {
+        if n <= 8 {
+            return Ok(n);
+        }
+    }
+    COLORMAPS
+        .iter()
+        .position(|c| c.eq_ignore_ascii_case(s))
+        .map(|i| i as u32)
+        .ok_or_else(|| format!("unknown colormap {s:?}; one of {}", COLORMAPS.join(", ")))
 }
 
 /// Parses `WxH` (each 1..=16384).
@@ -144,6 +252,17 @@ mod tests {
         assert!(parse_size("0x5").is_err());
         assert!(parse_size("12").is_err());
         assert!(parse_size("axb").is_err());
+    }
+
+    #[test]
+    fn lists_vectors_colormaps() {
+        assert_eq!(parse_list("3,0-2, 7").unwrap(), vec![0, 1, 2, 3, 7]);
+        assert!(parse_list("4-2").is_err());
+        assert_eq!(parse_vec3("30,-45,0").unwrap(), [30.0, -45.0, 0.0]);
+        assert!(parse_vec3("1,2").is_err());
+        assert_eq!(parse_colormap("hot").unwrap(), 2);
+        assert_eq!(parse_colormap("8").unwrap(), 8);
+        assert!(parse_colormap("jet").is_err());
     }
 
     #[test]

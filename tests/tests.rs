@@ -17,6 +17,8 @@ mod cli;
 mod kernels;
 #[path = "it/render_target.rs"]
 mod render_target;
+#[path = "it/renderer.rs"]
+mod renderer;
 #[path = "it/shaders.rs"]
 mod shaders;
 #[path = "it/window.rs"]

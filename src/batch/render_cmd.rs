@@ -5,12 +5,13 @@ use crate::assets::Assets;
 use crate::cli::{Cli, RenderArgs};
 use crate::gpu::{window, GlBackend, GpuContext};
 use crate::render::image_out;
-use crate::render::preview::{MipPreview, PreviewChannel, PreviewStats};
-use crate::volume::demo::{DemoAtlas, DemoChannel};
+use crate::render::volume_renderer::{FrameStats, RendererSettings, VolumeRenderer};
+use crate::scene::{ColorMode, Scene};
+use crate::volume::demo::DemoAtlas;
 use anyhow::Context as _;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-/// What `render --demo` did, as printed.
+/// What `render` did, as printed with `--json`.
 #[derive(Debug, serde::Serialize)]
 pub struct RenderSummary {
     /// Output file.
@@ -23,164 +24,262 @@ pub struct RenderSummary {
     pub gl_renderer: String,
     /// `GL_VERSION`.
     pub gl_version: String,
-    /// Demo volume size.
-    pub volume_dims: [u32; 3],
-    /// Channels drawn.
+    /// Channels in the scene.
     pub channels: usize,
-    /// Milliseconds generating the procedural channels.
-    pub generate_ms: f64,
-    /// Milliseconds uploading and drawing (GL finished).
-    pub draw_ms: f64,
-    /// Bytes of voxels generated (cropped boxes).
-    pub generated_bytes: usize,
-    /// Bytes the channels would take at full volume size.
-    pub full_size_bytes: usize,
-    /// Drawing cost.
-    pub stats: PreviewStats,
+    /// Channels drawn.
+    pub visible_channels: usize,
+    /// Milliseconds building the scene (demo generation or reading files).
+    pub scene_ms: f64,
+    /// Milliseconds of the first frame (equals the whole frame without `--budget-ms`).
+    pub first_frame_ms: f64,
+    /// Milliseconds until the frame was complete.
+    pub total_ms: f64,
+    /// Frames drawn until complete.
+    pub frames: usize,
+    /// Bricks drawn, bricks skipped as empty, slices drawn (summed over frames).
+    pub bricks_drawn: usize,
+    /// Bricks skipped as empty.
+    pub bricks_empty: usize,
+    /// Slice polygons drawn.
+    pub slices: usize,
+    /// Texture pool counters.
+    pub pool: crate::render::pool::PoolStats,
+    /// Per channel: name and the 4×4 pixel-from-voxel matrix (column-major).
+    pub pixel_from_voxel: Vec<ChannelMatrix>,
 }
 
-fn draw_demo(
+/// A channel's voxel → pixel matrix.
+#[derive(Debug, serde::Serialize)]
+pub struct ChannelMatrix {
+    /// Channel name.
+    pub name: String,
+    /// Column-major 4×4.
+    pub matrix: [f64; 16],
+}
+
+fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
+    let n = args.demo.ok_or_else(|| {
+        UsageError("nothing to render: give --demo (file inputs arrive with the readers)".into())
+    })?;
+    if !(1..=1024).contains(&n) {
+        return Err(UsageError(format!("--demo {n} is outside 1..=1024 channels")).into());
+    }
+    let mut scene = Scene::demo(&DemoAtlas::with_channels(n));
+    apply_view_flags(&mut scene, args)?;
+    Ok(scene)
+}
+
+fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> {
+    if !(args.zoom.is_finite() && args.zoom > 0.0) {
+        return Err(UsageError(format!("--zoom {} must be a positive number", args.zoom)).into());
+    }
+    scene.camera.obj_rot = args.rotate;
+    scene.camera.scale = args.zoom;
+    scene.camera.perspective = args.persp;
+    scene.mix = args.mix;
+    if let Some(list) = &args.channels {
+        if let Some(&bad) = list.iter().find(|&&c| c >= scene.channels.len()) {
+            return Err(UsageError(format!(
+                "--channels: there is no channel {bad} (the scene has {})",
+                scene.channels.len()
+            ))
+            .into());
+        }
+    }
+    for (i, ch) in scene.channels.iter_mut().enumerate() {
+        let s = &mut ch.settings;
+        if let Some(list) = &args.channels {
+            s.visible = list.contains(&i);
+        }
+        if let Some(m) = args.mode {
+            s.render_mode = m;
+        }
+        if let Some(g) = args.gamma {
+            if g.is_nan() || g <= 0.0 {
+                return Err(UsageError(format!("--gamma {g} must be positive")).into());
+            }
+            s.gamma3d = g;
+        }
+        if let Some(a) = args.alpha {
+            s.alpha = a.clamp(0.0, 1.0);
+        }
+        if let Some(c) = args.colormap {
+            s.main_mode = ColorMode::Colormap;
+            s.colormap = c;
+        }
+        if let Some(r) = args.sample_rate {
+            if r.is_nan() || r <= 0.0 {
+                return Err(UsageError(format!("--sample-rate {r} must be positive")).into());
+            }
+            s.sample_rate = r;
+        }
+    }
+    Ok(())
+}
+
+/// Draws the scene to completion; returns (first frame stats, frames, total ms, summed stats).
+fn draw(
     gpu: &GpuContext,
-    assets: &Assets,
-    args: &RenderArgs,
-    atlas: &DemoAtlas,
-) -> anyhow::Result<(MipPreview, f64, f64, usize)> {
-    let (w, h) = args.size;
-    let mut preview = MipPreview::new(gpu, assets, w, h, atlas.dims)?;
-    let bar = indicatif::ProgressBar::new(atlas.channels as u64).with_message("drawing channels");
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} {bar:30} {pos}/{len} [{elapsed}]")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let (mut gen_s, mut draw_s, mut bytes) = (0.0, 0.0, 0usize);
-    for i in 0..atlas.channels {
-        let t0 = Instant::now();
-        let ch: DemoChannel = atlas.channel(i);
-        let t1 = Instant::now();
-        preview.draw_channel(
-            gpu,
-            &PreviewChannel {
-                bbox: ch.bbox,
-                voxels: &ch.voxels,
-                color: ch.color,
-            },
-        )?;
-        // Each channel's voxels are dropped here: host memory holds one channel at a time.
-        bytes += ch.voxels.len();
-        gen_s += (t1 - t0).as_secs_f64();
-        draw_s += t1.elapsed().as_secs_f64();
-        bar.inc(1);
+    r: &mut VolumeRenderer,
+    scene: &Scene,
+    budget: Option<Duration>,
+) -> anyhow::Result<(FrameStats, usize, f64, FrameStats)> {
+    let t0 = Instant::now();
+    r.restart();
+    let bar = indicatif::ProgressBar::new_spinner().with_message("rendering");
+    let mut first = None;
+    let mut sum = FrameStats::default();
+    let mut frames = 0;
+    loop {
+        let s = r.render_progressive(gpu, scene, budget)?;
+        frames += 1;
+        sum.bricks_drawn += s.bricks_drawn;
+        sum.bricks_empty += s.bricks_empty;
+        sum.slices += s.slices;
+        sum.pool = s.pool;
+        sum.units = s.units;
+        if first.is_none() {
+            first = Some(s);
+        }
+        bar.set_message(format!("rendering: frame {frames}"));
+        bar.tick();
+        if s.done {
+            break;
+        }
     }
-    let t = Instant::now();
-    gpu.finish();
-    draw_s += t.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    Ok((preview, gen_s * 1e3, draw_s * 1e3, bytes))
-}
-
-struct WindowRender<'a> {
-    args: &'a RenderArgs,
-    assets: &'a Assets,
-    atlas: DemoAtlas,
-    result: Option<(Vec<u8>, RenderSummary)>,
-    preview: Option<(MipPreview, f64, f64, usize)>,
-}
-
-impl window::WindowApp for WindowRender<'_> {
-    fn init(&mut self, gpu: &GpuContext) -> anyhow::Result<()> {
-        self.preview = Some(draw_demo(gpu, self.assets, self.args, &self.atlas)?);
-        Ok(())
-    }
-    fn frame(&mut self, gpu: &GpuContext, w: u32, h: u32) -> anyhow::Result<window::FrameControl> {
-        let Some((preview, gen_ms, draw_ms, bytes)) = self.preview.as_ref() else {
-            return Ok(window::FrameControl::Exit);
-        };
-        let (iw, ih) = self.args.size;
-        if (w, h) != (iw, ih) {
-            // The window manager gave another size; wait for ours, else draw what we have.
-            tracing::debug!("window is {w}×{h}, image {iw}×{ih}");
-        }
-        gpu.bind_default_framebuffer(w, h);
-        gpu.clear_color([0.0, 0.0, 0.0, 1.0]);
-        preview.target().blit_to_default(iw.min(w), ih.min(h));
-        gpu.bind_default_framebuffer(w, h);
-        gpu.finish();
-        let mut rgba = gpu.read_pixels_rgba8(iw.min(w), ih.min(h));
-        for px in rgba.chunks_exact_mut(4) {
-            px[3] = 255;
-        }
-        let top_first = image_out::flip_rows_rgba8(&rgba, iw.min(w), ih.min(h));
-        let summary = summary(
-            gpu,
-            self.args,
-            &self.atlas,
-            preview,
-            *gen_ms,
-            *draw_ms,
-            *bytes,
-        );
-        self.result = Some((top_first, summary));
-        Ok(window::FrameControl::Exit)
-    }
+    let first = first.context("no frame drawn")?;
+    Ok((first, frames, t0.elapsed().as_secs_f64() * 1e3, sum))
 }
 
 fn summary(
     gpu: &GpuContext,
     args: &RenderArgs,
-    atlas: &DemoAtlas,
-    preview: &MipPreview,
-    generate_ms: f64,
-    draw_ms: f64,
-    generated_bytes: usize,
+    scene: &Scene,
+    scene_ms: f64,
+    drawn: &(FrameStats, usize, f64, FrameStats),
 ) -> RenderSummary {
+    let (w, h) = args.size;
+    let (first, frames, total_ms, sum) = drawn;
     RenderSummary {
         output: args.output.display().to_string(),
-        size: [args.size.0, args.size.1],
+        size: [w, h],
         gl_backend: gpu.backend(),
         gl_renderer: gpu.info.renderer.clone(),
         gl_version: gpu.info.version.clone(),
-        volume_dims: atlas.dims,
-        channels: atlas.channels,
-        generate_ms,
-        draw_ms,
-        generated_bytes,
-        full_size_bytes: atlas.channels * atlas.dims.iter().map(|&d| d as usize).product::<usize>(),
-        stats: preview.stats,
+        channels: scene.channels.len(),
+        visible_channels: scene.channels.iter().filter(|c| c.settings.visible).count(),
+        scene_ms,
+        first_frame_ms: first.ms,
+        total_ms: *total_ms,
+        frames: *frames,
+        bricks_drawn: sum.bricks_drawn,
+        bricks_empty: sum.bricks_empty,
+        slices: sum.slices,
+        pool: sum.pool,
+        pixel_from_voxel: scene
+            .channels
+            .iter()
+            .map(|c| ChannelMatrix {
+                name: c.name.clone(),
+                matrix: scene
+                    .camera
+                    .pixel_from_voxel(c.source.dims(), c.source.spacing(), w, h)
+                    .to_cols_array(),
+            })
+            .collect(),
+    }
+}
+
+struct WindowRender<'a> {
+    args: &'a RenderArgs,
+    assets: &'a Assets,
+    scene: &'a Scene,
+    scene_ms: f64,
+    settings: RendererSettings,
+    renderer: Option<VolumeRenderer>,
+    result: Option<(Vec<u8>, RenderSummary)>,
+}
+
+impl window::WindowApp for WindowRender<'_> {
+    fn init(&mut self, gpu: &GpuContext) -> anyhow::Result<()> {
+        let (w, h) = self.args.size;
+        self.renderer = Some(VolumeRenderer::new(gpu, self.assets, w, h, self.settings)?);
+        Ok(())
+    }
+    fn frame(&mut self, gpu: &GpuContext, w: u32, h: u32) -> anyhow::Result<window::FrameControl> {
+        let Some(r) = self.renderer.as_mut() else {
+            return Ok(window::FrameControl::Exit);
+        };
+        let budget = self
+            .args
+            .budget_ms
+            .map(|ms| Duration::from_secs_f64(ms / 1e3));
+        let drawn = draw(gpu, r, self.scene, budget)?;
+        let (iw, ih) = self.args.size;
+        let (cw, ch) = (iw.min(w), ih.min(h));
+        gpu.bind_default_framebuffer(w, h);
+        gpu.clear_color([0.0, 0.0, 0.0, 1.0]);
+        r.base().blit_to_default(cw, ch);
+        gpu.bind_default_framebuffer(w, h);
+        gpu.finish();
+        let mut rgba = gpu.read_pixels_rgba8(cw, ch);
+        for px in rgba.chunks_exact_mut(4) {
+            px[3] = 255;
+        }
+        let s = summary(gpu, self.args, self.scene, self.scene_ms, &drawn);
+        self.result = Some((image_out::flip_rows_rgba8(&rgba, cw, ch), s));
+        Ok(window::FrameControl::Exit)
     }
 }
 
 pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Result<()> {
-    if !(1..=1024).contains(&args.channels) {
-        return Err(UsageError(format!("--channels {} is outside 1..=1024", args.channels)).into());
+    if args.brick_size < 8 || args.brick_size > 2048 {
+        return Err(UsageError(format!(
+            "--brick-size {} is outside 8..=2048",
+            args.brick_size
+        ))
+        .into());
     }
-    let atlas = DemoAtlas::with_channels(args.channels);
+    if let Some(b) = args.budget_ms {
+        if b.is_nan() || b <= 0.0 {
+            return Err(UsageError(format!("--budget-ms {b} must be positive")).into());
+        }
+    }
+    let t = Instant::now();
+    let scene = build_scene(args)?;
+    let scene_ms = t.elapsed().as_secs_f64() * 1e3;
+    let settings = RendererSettings {
+        brick_size: args.brick_size,
+        capture: true,
+        ..RendererSettings::default()
+    };
     let (w, h) = args.size;
-    let backend = cli.gl.resolve(true);
+    let backend = cli.gl.resolve(false);
     let (rgba, summary) = if backend == GlBackend::Window {
         let mut app = WindowRender {
             args,
             assets,
-            atlas,
+            scene: &scene,
+            scene_ms,
+            settings,
+            renderer: None,
             result: None,
-            preview: None,
         };
         window::run("FluoRender", w, h, &mut app)?;
         app.result
             .context("the window closed before the image was drawn")?
     } else {
-        let gpu = GpuContext::headless(if cli.gl == GlBackend::Auto {
-            GlBackend::Auto
-        } else {
-            backend
-        })?;
-        let (preview, gen_ms, draw_ms, bytes) = draw_demo(&gpu, assets, args, &atlas)?;
-        let px = preview.target().read_rgba_f32();
-        let rgba = image_out::premultiplied_to_rgba8(&px, w, h, [0.0, 0.0, 0.0]);
-        let s = summary(&gpu, args, &atlas, &preview, gen_ms, draw_ms, bytes);
-        (rgba, s)
+        let gpu = GpuContext::headless(backend)?;
+        let mut r = VolumeRenderer::new(&gpu, assets, w, h, settings)?;
+        let budget = args.budget_ms.map(|ms| Duration::from_secs_f64(ms / 1e3));
+        let drawn = draw(&gpu, &mut r, &scene, budget)?;
+        let px = r.base().read_rgba_f32();
+        let rgba = image_out::premultiplied_to_rgba8(&px, w, h, [0.0; 3]);
+        (rgba, summary(&gpu, args, &scene, scene_ms, &drawn))
     };
-    let (ow, oh) = (rgba.len() / 4 / summary.size[1] as usize, summary.size[1]);
-    image_out::write_png(&args.output, &rgba, ow as u32, oh)?;
+    let oh = summary.size[1].min((rgba.len() / 4) as u32 / summary.size[0].max(1));
+    image_out::write_png(&args.output, &rgba, (rgba.len() / 4) as u32 / oh.max(1), oh)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -190,10 +289,9 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
 }
 
 fn print_summary(s: &RenderSummary) {
-    let [nx, ny, nz] = s.volume_dims;
     println!(
-        "fluorender render --demo: {} procedural channels of {nx}×{ny}×{nz} (demo atlas)",
-        s.channels
+        "fluorender render: {} of {} channels, {}×{} image",
+        s.visible_channels, s.channels, s.size[0], s.size[1]
     );
     println!(
         "  GL: {} — {} ({})",
@@ -201,18 +299,16 @@ fn print_summary(s: &RenderSummary) {
         s.gl_renderer,
         s.gl_version
     );
+    println!("  scene built in {:.0} ms", s.scene_ms);
     println!(
-        "  generated in {:.0} ms: {:.1} MB in cropped boxes instead of {:.1} MB at full size",
-        s.generate_ms,
-        s.generated_bytes as f64 / 1e6,
-        s.full_size_bytes as f64 / 1e6
+        "  drew {} bricks ({} empty skipped), {} slices in {} frame(s): first {:.0} ms, complete {:.0} ms",
+        s.bricks_drawn, s.bricks_empty, s.slices, s.frames, s.first_frame_ms, s.total_ms
     );
     println!(
-        "  drew {} slices, {:.1} M fragments in {:.0} ms (maximum intensity into RGBA32F, one channel texture at a time, peak {:.1} MB)",
-        s.stats.slices,
-        s.stats.fragments as f64 / 1e6,
-        s.draw_ms,
-        s.stats.peak_texture_bytes as f64 / 1e6
+        "  textures: {} bricks uploaded, {:.1} MB, peak resident {:.1} MB",
+        s.pool.uploads,
+        s.pool.uploaded_bytes as f64 / 1e6,
+        s.pool.peak_bytes as f64 / 1e6
     );
-    println!("  wrote {} ({}×{})", s.output, s.size[0], s.size[1]);
+    println!("  wrote {}", s.output);
 }

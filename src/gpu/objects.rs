@@ -389,6 +389,45 @@ impl Framebuffer {
         Ok(fb)
     }
 
+    /// Like [`Framebuffer::new_rgba32f`], with a mip chain on the colour texture (trilinear
+    /// filtering) for passes that read local averages (FluoRender's equalization).
+    pub fn new_rgba32f_mipmapped(
+        gl: &Rc<Gl>,
+        w: u32,
+        h: u32,
+        what: &str,
+    ) -> Result<Self, GpuError> {
+        let fb = Self::new_rgba32f(gl, w, h, what)?;
+        // SAFETY: plain state calls on our own texture.
+        unsafe {
+            gl.bind_texture(glow::TEXTURE_2D, Some(fb.color.handle));
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_MIN_FILTER,
+                glow::LINEAR_MIPMAP_LINEAR as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_MAG_FILTER,
+                glow::LINEAR as i32,
+            );
+            gl.generate_mipmap(glow::TEXTURE_2D);
+            gl.bind_texture(glow::TEXTURE_2D, None);
+        }
+        Ok(fb)
+    }
+
+    /// Rebuilds the colour texture's mip chain from level 0.
+    pub fn generate_mipmaps(&self) {
+        // SAFETY: plain state calls on our own texture.
+        unsafe {
+            self.gl
+                .bind_texture(glow::TEXTURE_2D, Some(self.color.handle));
+            self.gl.generate_mipmap(glow::TEXTURE_2D);
+            self.gl.bind_texture(glow::TEXTURE_2D, None);
+        }
+    }
+
     /// Width and height.
     pub fn size(&self) -> [u32; 2] {
         self.color.size

@@ -1,11 +1,16 @@
 //! Rendering on top of [`crate::gpu`].
 //!
-//! So far: [`preview`], a maximum-intensity preview of many channels drawn as axis-aligned
-//! slices of each channel's own bounding box. It proves the whole GL path (3-D textures,
-//! RGBA32F targets, programs, blending, read-back) on every backend. FluoRender's
-//! view-aligned, bricked, streamed slice renderer with its transfer function and intermixing
-//! modes is built on the same objects.
+//! * [`volume_renderer`] — FluoRender's many-channel slice renderer: bricks, view-aligned
+//!   slices, the transfer function, DVR and MIP, mix modes and groups, RGBA32F compositing,
+//!   tone mapping, time-budgeted streaming.
+//! * [`slicing`] — the pure geometry of slices (no GL), [`transfer`] — the shader's uniforms and
+//!   its per-sample colour in Rust, [`pool`] — brick textures under a memory budget,
+//!   [`reference`] — the CPU reference renderer the tests compare with, [`image_out`] — 8-bit
+//!   output.
 
 pub mod image_out;
-pub mod preview;
+pub mod pool;
+pub mod reference;
 pub mod slicing;
+pub mod transfer;
+pub mod volume_renderer;

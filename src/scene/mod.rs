@@ -168,6 +168,23 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The embedded demo atlas as a scene: one channel per clonal unit, each its own colour,
+    /// composite mixing, looked at from the default camera.
+    pub fn demo(atlas: &crate::volume::demo::DemoAtlas) -> Self {
+        let channels = (0..atlas.channels)
+            .map(|i| {
+                let ch = atlas.channel(i);
+                let color = ch.color.map(f64::from);
+                SceneChannel {
+                    name: ch.name.clone(),
+                    source: Arc::new(ch),
+                    settings: ChannelSettings::with_color(color),
+                }
+            })
+            .collect();
+        Self::new(channels)
+    }
+
     /// A scene with every channel in one group, composite mixing, default camera fitted to the
     /// first channel's physical size.
     pub fn new(channels: Vec<SceneChannel>) -> Self {

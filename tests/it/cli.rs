@@ -104,7 +104,7 @@ fn exit_codes() {
     assert_eq!(
         run(&["render"], &[]).status.code(),
         Some(2),
-        "missing --demo"
+        "nothing to render"
     );
     assert_eq!(
         run(&["render", "--demo", "--size", "0x9"], &[])
@@ -116,8 +116,15 @@ fn exit_codes() {
         run(&["--gl", "vulkan", "doctor"], &[]).status.code(),
         Some(2)
     );
+    assert_eq!(run(&["render", "--demo", "0"], &[]).status.code(), Some(2));
     assert_eq!(
-        run(&["render", "--demo", "--channels", "0"], &[])
+        run(&["render", "--demo", "4", "--channels", "9"], &[])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(
+        run(&["render", "--demo", "--rotate", "1,2"], &[])
             .status
             .code(),
         Some(2)
@@ -133,7 +140,6 @@ fn exit_codes() {
         &[
             "render",
             "--demo",
-            "--channels",
             "1",
             "--size",
             "16x16",
@@ -170,10 +176,13 @@ fn render_demo_is_identical_on_osmesa_and_egl() {
                 gl,
                 "render",
                 "--demo",
-                "--channels",
                 "12",
                 "--size",
-                "160x120",
+                "96x72",
+                "--brick-size",
+                "64",
+                "--sample-rate",
+                "0.5",
                 "-o",
                 out.to_str().unwrap(),
                 "--json",
@@ -187,24 +196,42 @@ fn render_demo_is_identical_on_osmesa_and_egl() {
         let summary: Value = serde_json::from_slice(&o.stdout).unwrap();
         assert_eq!(summary["gl_backend"], gl);
         assert_eq!(summary["channels"], 12);
-        assert!(summary["stats"]["slices"].as_u64().unwrap() > 12);
-        // One channel texture at a time: the peak is one cropped channel, not the atlas.
-        assert!(summary["stats"]["peak_texture_bytes"].as_u64().unwrap() < 256 * 256 * 128 / 4);
+        assert!(summary["bricks_drawn"].as_u64().unwrap() >= 12);
+        // Empty bricks of the sparse demo are skipped, never uploaded.
+        assert!(
+            summary["bricks_empty"].as_u64().unwrap() > summary["bricks_drawn"].as_u64().unwrap()
+        );
+        assert_eq!(summary["pool"]["uploads"], summary["bricks_drawn"]);
+        // The voxel → pixel matrix puts the volume centre at the image centre.
+        let m: Vec<f64> = summary["pixel_from_voxel"][0]["matrix"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let (x, y, z) = (128.0, 128.0, 64.0);
+        let px =
+            (m[0] * x + m[4] * y + m[8] * z + m[12]) / (m[3] * x + m[7] * y + m[11] * z + m[15]);
+        let py =
+            (m[1] * x + m[5] * y + m[9] * z + m[13]) / (m[3] * x + m[7] * y + m[11] * z + m[15]);
+        assert!(
+            (px - 48.0).abs() < 1e-6 && (py - 36.0).abs() < 1e-6,
+            "centre at ({px}, {py})"
+        );
         images.push(read_png(&out));
     }
     let (w, h, a) = &images[0];
-    assert_eq!((*w, *h), (160, 120));
+    assert_eq!((*w, *h), (96, 72));
     assert_eq!(a, &images[1].2, "OSMesa and EGL images differ");
-    // Something was drawn, in more than one colour, on a black background.
     let lit = a
         .chunks_exact(4)
-        .filter(|p| p[0] as u32 + p[1] as u32 + p[2] as u32 > 60)
+        .filter(|p| p[0] as u32 + p[1] as u32 + p[2] as u32 > 30)
         .count();
-    assert!(lit > 500, "only {lit} lit pixels");
+    assert!(lit > 150, "only {lit} lit pixels");
     assert_eq!(&a[0..4], &[0, 0, 0, 255], "corner should be background");
     let hues: std::collections::BTreeSet<_> = a
         .chunks_exact(4)
-        .filter(|p| p[0].max(p[1]).max(p[2]) > 150)
+        .filter(|p| p[0].max(p[1]).max(p[2]) > 60)
         .map(|p| (p[0] / 64, p[1] / 64, p[2] / 64))
         .collect();
     assert!(

@@ -85,8 +85,11 @@ fn window_backend_renders_what_headless_renders() {
             gl.to_string(),
             "render".into(),
             "--demo".into(),
-            "--channels".into(),
             "10".into(),
+            "--brick-size".into(),
+            "64".into(),
+            "--sample-rate".into(),
+            "0.5".into(),
             "--size".into(),
             "128x96".into(),
             "-o".into(),
@@ -116,7 +119,7 @@ fn window_backend_renders_what_headless_renders() {
     assert!(worst <= 1, "window and EGL images differ by up to {worst}");
     let lit = wpx
         .chunks_exact(4)
-        .filter(|p| p[0].max(p[1]).max(p[2]) > 60)
+        .filter(|p| p[0].max(p[1]).max(p[2]) > 30)
         .count();
-    assert!(lit > 200, "window image nearly empty ({lit} lit pixels)");
+    assert!(lit > 150, "window image nearly empty ({lit} lit pixels)");
 }

@@ -1,0 +1,152 @@
+#version 330 core
+// One channel's slices (FluoRender VolShader assembly, reference §2.4–2.8).
+// Variants (defines): USE_GRADIENT, USE_SHADING, USE_FOG, USE_CLIP, USE_MASK, SOLID,
+// MAIN_COLORMAP / MASK_COLORMAP (colormap mode), COLORMAP_ID, COLORMAP_PROJ.
+#include "volume/transfer.glsl"
+#include "volume/colormap.glsl"
+
+#ifndef COLORMAP_ID
+#define COLORMAP_ID 0
+#endif
+#ifndef COLORMAP_PROJ
+#define COLORMAP_PROJ 1
+#endif
+
+in vec3 v_tex;
+in vec4 v_eye;
+out vec4 frag_color;
+
+uniform sampler3D tex0;   // data brick
+uniform sampler3D tex2;   // mask brick
+uniform vec4 loc0;        // light = view direction (x, y, z, 0)
+uniform vec4 loc1;        // (shading strength, shine, shadow dir x, y)
+uniform vec4 loc2;        // (±scalar_scale, gm_scale, lo_thresh, hi_thresh)
+uniform vec4 loc3;        // (1/gamma3d, lo_offset, hi_offset, soft threshold)
+uniform vec4 loc4;        // (1/brick nx, 1/brick ny, 1/brick nz, 1/rate or 1 for MIP)
+uniform vec4 loc5;        // (spacing x, y, z, label shuffle)
+uniform vec4 loc6;        // (colormap low, high, high-low, ±1)
+uniform vec4 loc8;        // fog (intensity, start, end, 0)
+uniform vec4 loc9;        // main colour
+uniform vec4 loc16;       // mask colour
+uniform vec4 loc10;       // clip planes (unit space): dot(p, n) + d < 0 is clipped
+uniform vec4 loc11;
+uniform vec4 loc12;
+uniform vec4 loc13;
+uniform vec4 loc14;
+uniform vec4 loc15;
+uniform vec4 loc17;       // (gm_low, gm_high, gm_max, 0)
+uniform vec4 loc18;       // (alpha, alpha_power, luminance, 0)
+uniform vec4 loc19;       // fog colour
+uniform mat4 matrix2;     // brick texture -> unit volume coordinates (dbox)
+
+float fr_gradient(vec3 tc, out vec3 grad) {
+    vec3 d = loc4.xyz;
+    grad = 0.5 * vec3(
+        texture(tex0, clamp(tc + vec3(d.x, 0.0, 0.0), 0.0, 1.0)).r - texture(tex0, clamp(tc - vec3(d.x, 0.0, 0.0), 0.0, 1.0)).r,
+        texture(tex0, clamp(tc + vec3(0.0, d.y, 0.0), 0.0, 1.0)).r - texture(tex0, clamp(tc - vec3(0.0, d.y, 0.0), 0.0, 1.0)).r,
+        texture(tex0, clamp(tc + vec3(0.0, 0.0, d.z), 0.0, 1.0)).r - texture(tex0, clamp(tc - vec3(0.0, 0.0, d.z), 0.0, 1.0)).r);
+    grad /= loc5.xyz;
+    float g = length(grad);
+    float s = loc2.x;
+    return 0.5 * (s < 0.0 ? 1.0 + g * s : g * s);
+}
+
+void main() {
+    vec3 tc = v_tex;
+    vec4 p = matrix2 * vec4(tc, 1.0);
+#ifdef USE_CLIP
+    if (dot(p.xyz, loc10.xyz) + loc10.w < 0.0 || dot(p.xyz, loc11.xyz) + loc11.w < 0.0 ||
+        dot(p.xyz, loc12.xyz) + loc12.w < 0.0 || dot(p.xyz, loc13.xyz) + loc13.w < 0.0 ||
+        dot(p.xyz, loc14.xyz) + loc14.w < 0.0 || dot(p.xyz, loc15.xyz) + loc15.w < 0.0)
+        discard;
+#endif
+    float v = texture(tex0, tc).r;
+    float g = 0.0;
+    vec3 grad = vec3(0.0);
+#ifdef USE_GRADIENT
+    g = fr_gradient(tc, grad);
+#endif
+    vec2 ta = fr_transfer(v, g, loc2, loc3, loc17, loc18);
+    float tf = ta.x;
+    float alpha = ta.y;
+
+    bool masked = false;
+#ifdef USE_MASK
+    masked = texture(tex2, tc).r > 0.0;
+#endif
+    vec3 color = masked ? loc16.rgb : loc9.rgb;
+#if defined(MAIN_COLORMAP) || defined(MASK_COLORMAP)
+    bool use_cmap = false;
+#ifdef MAIN_COLORMAP
+    use_cmap = use_cmap || !masked;
+#endif
+#ifdef MASK_COLORMAP
+    use_cmap = use_cmap || masked;
+#endif
+    if (use_cmap) {
+        float val;
+#if COLORMAP_PROJ == 2
+        val = p.z;
+#elif COLORMAP_PROJ == 3
+        val = p.y;
+#elif COLORMAP_PROJ == 4
+        val = p.x;
+#elif COLORMAP_PROJ == 8
+        val = g;
+#else
+        val = tf;
+#endif
+        float cm = clamp((val - loc6.x) / loc6.z, 0.0, 1.0);
+        color = fr_colormap(COLORMAP_ID, cm, loc6.w, loc9.rgb, loc16.rgb);
+    }
+#endif
+
+    vec4 c;
+    float tfp;   // the factor after the colour stage (tf' of §2.5), also used by fog
+#ifdef SOLID
+    tfp = loc18.z * tf;
+    c = alpha > 0.0 ? vec4(color * tfp, 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
+#else
+    float pa = 1.0 - pow(1.0 - alpha, loc4.w);
+    tfp = loc18.z * pa * (loc18.y > 1.1 ? 1.0 : tf);
+    c = vec4(color * tfp, pa);
+#endif
+
+#ifdef USE_SHADING
+    // FluoRender 2.34 "modernized lighting" (VOL_BODY_SHADING), reference §2.7.
+    {
+        vec3 eye = loc0.xyz;
+        vec3 n = length(grad) > 0.0 ? normalize(grad) : vec3(0.0);
+        vec3 side = normalize(cross(eye, vec3(0.0, 1.0, 0.0)));
+        vec3 up2 = normalize(cross(side, eye));
+        vec3 l_dir = normalize(eye + side * loc1.z + up2 * loc1.w + 0.2 * eye);
+        float lam = max(dot(n, l_dir), 0.0);
+        float shade = 0.5 * (1.0 - smoothstep(0.0, 0.5, lam)) + 0.7 * smoothstep(0.3, 1.0, lam) + 0.3;
+        float diffuse = shade + smoothstep(0.0, 0.1, g);
+        vec3 l_high = normalize(eye - side * loc1.z - up2 * loc1.w + 5.0 * eye);
+        vec3 h = normalize(l_high + eye);
+        float key = 6.0 * pow(smoothstep(0.9, 1.0, abs(dot(h, n))), mix(10.0, 100.0, loc1.y));
+        vec3 l_diff = normalize(eye + side * loc1.z + up2 * loc1.w + 3.0 * eye);
+        vec3 h2 = normalize(l_diff + eye);
+        float dh = 3.0 * pow(abs(dot(h2, n)), mix(1.0, 10.0, loc1.y));
+        float all_l = mix(1.0, (diffuse + key + dh) * 0.5, loc1.x);
+        c.rgb *= all_l;
+    }
+#endif
+
+#ifdef USE_FOG
+    {
+        float z = abs(v_eye.z / v_eye.w);
+        float f = clamp((loc8.y - z) / (loc8.y - loc8.z), 0.0, 1.0);
+        c.rgb = mix(c.rgb, loc19.rgb * tfp, f * loc8.x);
+        if (loc19.r > 0.5 || loc19.g > 0.5 || loc19.b > 0.5)
+            c.a = mix(c.a, 0.0, f * loc8.x);
+    }
+#endif
+
+#ifdef SOLID
+    frag_color = c;
+#else
+    frag_color = c * loc18.x;
+#endif
+}

@@ -1,0 +1,164 @@
+//! The brick texture pool (FluoRender `TextureRenderer::tex_pool_`): brick textures uploaded on
+//! first use, kept under a GPU memory budget; when a new brick does not fit, the bricks
+//! farthest from it are evicted (`check_swap_memory`). Hidden channels are evicted whole.
+
+use crate::gpu::{GpuContext, GpuError, TexFormat, Texture3d};
+use crate::scene::VoxelSource;
+use crate::volume::brick::Brick;
+use crate::volume::SampleType;
+use std::collections::HashMap;
+
+/// Pool key: (channel index, brick index).
+pub type BrickKey = (usize, usize);
+
+struct Entry {
+    tex: Texture3d,
+    centre: [f64; 3],
+}
+
+/// Counters of what the pool did.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct PoolStats {
+    /// Bricks uploaded.
+    pub uploads: u64,
+    /// Bytes uploaded.
+    pub uploaded_bytes: u64,
+    /// Bricks evicted to stay under the budget.
+    pub evictions: u64,
+    /// Highest resident bytes seen.
+    pub peak_bytes: u64,
+}
+
+/// Brick textures resident on the GPU.
+pub struct TexturePool {
+    entries: HashMap<BrickKey, Entry>,
+    budget_bytes: u64,
+    used_bytes: u64,
+    staging: Vec<u8>,
+    /// What happened so far.
+    pub stats: PoolStats,
+}
+
+/// The texture format a sample type is uploaded as: R8 / R16 normalized, float as R32F (raw
+/// values; the shader's scalar scale is 1/max for float, see `Volume::scalar_scale`).
+pub fn tex_format(sample: SampleType) -> TexFormat {
+    match sample {
+        SampleType::U8 => TexFormat::R8,
+        SampleType::U16 => TexFormat::R16,
+        SampleType::F32 => TexFormat::R32F,
+    }
+}
+
+impl TexturePool {
+    /// A pool holding at most `budget_mb` MiB of brick textures.
+    pub fn new(budget_mb: f64) -> Self {
+        Self {
+            entries: HashMap::new(),
+            budget_bytes: (budget_mb.max(1.0 / 1024.0) * 1024.0 * 1024.0) as u64,
+            used_bytes: 0,
+            staging: Vec::new(),
+            stats: PoolStats::default(),
+        }
+    }
+
+    /// Bytes resident now.
+    pub fn used_bytes(&self) -> u64 {
+        self.used_bytes
+    }
+
+    /// Number of resident bricks.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether nothing is resident.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// Whether channel `c` holds any brick.
+    pub fn holds_channel(&self, c: usize) -> bool {
+        self.entries.keys().any(|k| k.0 == c)
+    }
+
+    /// Drops every brick of channel `c`.
+    pub fn evict_channel(&mut self, c: usize) {
+        let keys: Vec<BrickKey> = self.entries.keys().filter(|k| k.0 == c).copied().collect();
+        for k in keys {
+            self.remove(k);
+        }
+    }
+
+    /// Drops everything.
+    pub fn clear(&mut self) {
+        let keys: Vec<BrickKey> = self.entries.keys().copied().collect();
+        for k in keys {
+            self.remove(k);
+        }
+    }
+
+    fn remove(&mut self, k: BrickKey) {
+        if let Some(e) = self.entries.remove(&k) {
+            self.used_bytes -= e.tex.byte_size() as u64;
+        }
+    }
+
+    /// Reads a brick's voxels from `source` into the staging buffer and returns them.
+    pub fn read_brick<'a>(&'a mut self, source: &dyn VoxelSource, brick: &Brick) -> &'a [u8] {
+        let n = brick.voxels.voxel_count() * source.sample_type().bytes();
+        self.staging.resize(n, 0);
+        source.read_box(&brick.voxels, &mut self.staging[..n]);
+        &self.staging[..n]
+    }
+
+    /// The texture of `key`, uploading it from `source` if needed (evicting far bricks first).
+    pub fn get(
+        &mut self,
+        gpu: &GpuContext,
+        key: BrickKey,
+        brick: &Brick,
+        source: &dyn VoxelSource,
+    ) -> Result<&Texture3d, GpuError> {
+        if !self.entries.contains_key(&key) {
+            let fmt = tex_format(source.sample_type());
+            let bytes = (brick.voxels.voxel_count() * fmt.bytes()) as u64;
+            let centre: [f64; 3] =
+                std::array::from_fn(|a| 0.5 * (brick.bbox.min[a] + brick.bbox.max[a]));
+            while self.used_bytes + bytes > self.budget_bytes && !self.entries.is_empty() {
+                // Evict the resident brick farthest from the one being loaded.
+                let far = self
+                    .entries
+                    .iter()
+                    .map(|(k, e)| {
+                        let d: f64 = (0..3).map(|a| (e.centre[a] - centre[a]).powi(2)).sum();
+                        (*k, d)
+                    })
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(k, _)| k);
+                match far {
+                    Some(k) => {
+                        self.remove(k);
+                        self.stats.evictions += 1;
+                    }
+                    None => break,
+                }
+            }
+            let mut staging = std::mem::take(&mut self.staging);
+            let n = brick.voxels.voxel_count() * source.sample_type().bytes();
+            staging.resize(n, 0);
+            source.read_box(&brick.voxels, &mut staging[..n]);
+            let tex = Texture3d::new(gpu.gl(), brick.voxels.size, fmt, Some(&staging[..n]));
+            self.staging = staging;
+            let tex = tex?;
+            self.used_bytes += bytes;
+            self.stats.uploads += 1;
+            self.stats.uploaded_bytes += bytes;
+            self.stats.peak_bytes = self.stats.peak_bytes.max(self.used_bytes);
+            self.entries.insert(key, Entry { tex, centre });
+        }
+        self.entries
+            .get(&key)
+            .map(|e| &e.tex)
+            .ok_or_else(|| GpuError::Resource("brick vanished from the pool".into()))
+    }
+}

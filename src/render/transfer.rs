@@ -1,0 +1,320 @@
+//! The uniforms of the volume shader, computed once from a channel's settings, and a plain
+//! Rust (f64) mirror of the shader's per-sample colour (`glsl/volume/volume.frag`) for the
+//! CPU reference renderer. Keep the two in sync: the reference tests compare them.
+
+use crate::scene::{ChannelSettings, ColorMode, RenderMode};
+use crate::volume::SampleType;
+
+/// FluoRender's uniform layout for one channel (`locN`), in f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeUniforms {
+    /// (shading strength, shine, shadow dir x, y).
+    pub loc1: [f64; 4],
+    /// (±scalar_scale, gm_scale, lo_thresh, hi_thresh).
+    pub loc2: [f64; 4],
+    /// (1/gamma3d, lo_offset, hi_offset, soft threshold).
+    pub loc3: [f64; 4],
+    /// `loc4.w`: 1/rate for DVR, 1 for MIP (opacity correction).
+    pub opacity_exponent: f64,
+    /// (colormap low, high, high − low, ±1).
+    pub loc6: [f64; 4],
+    /// Main colour.
+    pub loc9: [f64; 3],
+    /// Mask colour.
+    pub loc16: [f64; 3],
+    /// (gm_low, gm_high, gm_max).
+    pub loc17: [f64; 3],
+    /// (alpha, alpha_power, luminance).
+    pub loc18: [f64; 3],
+    /// Clip planes (n, d) in unit coordinates: clipped where `dot(p, n) + d < 0`.
+    pub clip: [[f64; 4]; 6],
+    /// Solid (alpha disabled).
+    pub solid: bool,
+    /// Colormap id when the main colour mode is colormap.
+    pub main_colormap: bool,
+    /// Colormap id when the mask colour mode is colormap.
+    pub mask_colormap: bool,
+    /// Colormap id.
+    pub colormap: u32,
+    /// Colormap value source.
+    pub colormap_proj: u32,
+}
+
+impl VolumeUniforms {
+    /// Uniforms for `s` on data whose `scalar_scale` is given, drawn at effective sample `rate`.
+    pub fn new(s: &ChannelSettings, scalar_scale: f64, rate: f64) -> Self {
+        let sc = if s.invert {
+            -scalar_scale
+        } else {
+            scalar_scale
+        };
+        let [x0, x1, y0, y1, z0, z1] = s.clip;
+        Self {
+            // Settings `shadow/dir_x, dir_y` = ±0.7071 (written as FluoRender stores them).
+            loc1: [
+                s.shading_params[0],
+                s.shading_params[1],
+                std::f64::consts::FRAC_1_SQRT_2,
+                -std::f64::consts::FRAC_1_SQRT_2,
+            ],
+            loc2: [sc, scalar_scale, s.lo_thresh, s.hi_thresh],
+            loc3: [1.0 / s.gamma3d, s.offsets[0], s.offsets[1], s.soft_thresh],
+            opacity_exponent: match s.render_mode {
+                RenderMode::Dvr => 1.0 / rate.max(1e-6),
+                RenderMode::Mip => 1.0,
+            },
+            loc6: [
+                s.colormap_range[0],
+                s.colormap_range[1],
+                s.colormap_range[1] - s.colormap_range[0],
+                s.colormap_inv,
+            ],
+            loc9: s.color,
+            loc16: s.effective_mask_color(),
+            loc17: s.boundary,
+            loc18: [s.alpha, s.alpha_power, s.luminance],
+            clip: [
+                [1.0, 0.0, 0.0, -x0],
+                [-1.0, 0.0, 0.0, x1],
+                [0.0, 1.0, 0.0, -y0],
+                [0.0, -1.0, 0.0, y1],
+                [0.0, 0.0, 1.0, -z0],
+                [0.0, 0.0, -1.0, z1],
+            ],
+            solid: !s.alpha_enabled,
+            main_colormap: s.main_mode == ColorMode::Colormap,
+            mask_colormap: s.mask_mode == ColorMode::Colormap,
+            colormap: s.colormap.min(8),
+            colormap_proj: s.colormap_proj,
+        }
+    }
+
+    /// Whether any clip plane cuts into the volume.
+    pub fn clips(&self) -> bool {
+        self.clip
+            .iter()
+            .any(|p| p[3] != 0.0 && p[3] != 1.0 && p[3] != -0.0)
+            || self.clip[0][3] != 0.0
+            || self.clip[1][3] != 1.0
+            || self.clip[2][3] != 0.0
+            || self.clip[3][3] != 1.0
+            || self.clip[4][3] != 0.0
+            || self.clip[5][3] != 1.0
+    }
+}
+
+/// `scalar_scale` of a sample type with `max_value` (see [`crate::volume::Volume::scalar_scale`]).
+pub fn scalar_scale(sample: SampleType, max_value: f64) -> f64 {
+    match sample {
+        SampleType::U8 => 1.0,
+        SampleType::U16 => 65535.0 / max_value.max(1.0),
+        SampleType::F32 => 1.0 / if max_value > 0.0 { max_value } else { 1.0 },
+    }
+}
+
+/// §2.5: (tf, alpha) of raw texture value `x` with gradient magnitude `g`.
+pub fn transfer(x: f64, g: f64, u: &VolumeUniforms) -> (f64, f64) {
+    let s = u.loc2[0];
+    let x = if s < 0.0 { 1.0 + x * s } else { x * s };
+    let (lo, hi, sw) = (u.loc2[2], u.loc2[3], u.loc3[3]);
+    if x >= lo - sw && (hi >= 1.0 || x <= hi + sw) {
+        let mut x = x;
+        x *= if x < lo {
+            (sw - lo + x) / sw
+        } else if hi < 1.0 && x > hi {
+            (sw - x + hi) / sw
+        } else {
+            1.0
+        };
+        let [gl, gh, gm] = u.loc17;
+        let gmf = 5.0 * (g - gl) * (gm - gh) / gm / (gh - gl);
+        x *= if g < gl { g / gl } else { 1.0 + gmf * gmf };
+        let gi = u.loc3[0];
+        let lo_clamp = if gi < 1.0 { -(gi - 1.0) * 0.00001 } else { 0.0 };
+        let tf = ((x - u.loc3[1]) / (u.loc3[2] - u.loc3[1]))
+            .clamp(lo_clamp, 1.0)
+            .powf(gi);
+        (tf, tf.powf(u.loc18[1]))
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// §2.6: colormap `id` at `cm` with direction `w`.
+pub fn colormap(id: u32, cm: f64, w: f64, main: [f64; 3], alt: [f64; 3]) -> [f64; 3] {
+    let mix = |a: [f64; 3], b: [f64; 3], t: f64| -> [f64; 3] {
+        std::array::from_fn(|i| a[i] + (b[i] - a[i]) * t)
+    };
+    let pos = w > 0.0;
+    let c = match id {
+        0 => [
+            (4.0 * cm - 2.0) * w,
+            if cm < 0.5 { 4.0 * cm } else { 4.0 - 4.0 * cm },
+            (2.0 - 4.0 * cm) * w,
+        ],
+        1 => mix(
+            if pos { alt } else { main },
+            if pos { main } else { alt },
+            cm,
+        ),
+        2 => [
+            2.0 * w * cm + if pos { 0.0 } else { 2.0 },
+            w * (4.0 * cm - 2.0),
+            4.0 * w * cm + if pos { -3.0 } else { 1.0 },
+        ],
+        3 => [
+            if pos { cm } else { 1.0 - cm },
+            if pos { 1.0 - cm } else { cm },
+            1.0,
+        ],
+        4 => {
+            let x = if pos { cm } else { 1.0 - cm };
+            if x < 0.5 {
+                [0.9 * x + 0.25, 0.8 * x + 0.3, 0.75 - 0.1 * x]
+            } else {
+                [0.7, 1.4 - 1.4 * x, 1.25 - 1.1 * x]
+            }
+        }
+        5 => [(if pos { 0.0 } else { 1.0 }) + w * cm; 3],
+        6 => mix(
+            if pos { [1.0; 3] } else { main },
+            if pos { main } else { [1.0; 3] },
+            cm,
+        ),
+        7 => {
+            let dim = main.map(|v| 0.1 * v);
+            mix(
+                if pos { main } else { dim },
+                if pos { dim } else { main },
+                cm,
+            )
+        }
+        _ => mix(
+            if pos { [0.0; 3] } else { main },
+            if pos { main } else { [0.0; 3] },
+            cm,
+        ),
+    };
+    c.map(|v| v.clamp(0.0, 1.0))
+}
+
+/// The premultiplied colour one slice fragment contributes before blending (the shader's
+/// `frag_color`), without shading and fog. `unit_pos` is the sample's unit volume position.
+pub fn fragment(x: f64, g: f64, masked: bool, unit_pos: [f64; 3], u: &VolumeUniforms) -> [f64; 4] {
+    let (tf, alpha) = transfer(x, g, u);
+    let mut color = if masked { u.loc16 } else { u.loc9 };
+    let use_cmap = (u.main_colormap && !masked) || (u.mask_colormap && masked);
+    if use_cmap {
+        let val = match u.colormap_proj {
+            2 => unit_pos[2],
+            3 => unit_pos[1],
+            4 => unit_pos[0],
+            8 => g,
+            _ => tf,
+        };
+        let cm = ((val - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
+        color = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
+    }
+    if u.solid {
+        let tfp = u.loc18[2] * tf;
+        return if alpha > 0.0 {
+            [color[0] * tfp, color[1] * tfp, color[2] * tfp, 1.0]
+        } else {
+            [0.0, 0.0, 0.0, 1.0]
+        };
+    }
+    let pa = 1.0 - (1.0 - alpha).powf(u.opacity_exponent);
+    let tfp = u.loc18[2] * pa * if u.loc18[1] > 1.1 { 1.0 } else { tf };
+    let a = u.loc18[0];
+    [
+        color[0] * tfp * a,
+        color[1] * tfp * a,
+        color[2] * tfp * a,
+        pa * a,
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn u(s: &ChannelSettings) -> VolumeUniforms {
+        VolumeUniforms::new(s, 1.0, 2.0)
+    }
+
+    #[test]
+    fn defaults_give_gamma_curve() {
+        let s = ChannelSettings::default();
+        let (tf, a) = transfer(0.5, 0.0, &u(&s));
+        assert!((tf - 0.5f64.powf(1.0 / 0.7)).abs() < 1e-12);
+        assert_eq!(a, tf, "alpha power 1");
+    }
+
+    #[test]
+    fn thresholds_and_soft_ramp() {
+        let s = ChannelSettings {
+            lo_thresh: 0.4,
+            hi_thresh: 0.6,
+            ..Default::default()
+        };
+        assert_eq!(transfer(0.3, 0.0, &u(&s)).0, 0.0);
+        assert_eq!(transfer(0.7, 0.0, &u(&s)).0, 0.0);
+        assert!(transfer(0.5, 0.0, &u(&s)).0 > 0.0);
+        let soft = ChannelSettings {
+            soft_thresh: 0.1,
+            ..s
+        };
+        // Below lo by half the soft width: scaled by (sw − lo + x)/sw = 0.5.
+        let (tf, _) = transfer(0.35, 0.0, &u(&soft));
+        let want = (0.35f64 * 0.5).powf(1.0 / 0.7);
+        assert!((tf - want).abs() < 1e-12, "{tf} vs {want}");
+    }
+
+    #[test]
+    fn inversion_and_16bit_scale() {
+        let s = ChannelSettings {
+            invert: true,
+            ..Default::default()
+        };
+        // 12-bit data: scalar scale 65535/4095; raw 0.0 → inverted 1.0.
+        let uu = VolumeUniforms::new(&s, 65535.0 / 4095.0, 2.0);
+        assert_eq!(transfer(0.0, 0.0, &uu).0, 1.0);
+    }
+
+    #[test]
+    fn opacity_correction_and_premultiplication() {
+        let s = ChannelSettings::default();
+        let uu = u(&s);
+        let f = fragment(1.0, 0.0, false, [0.5; 3], &uu);
+        // alpha 1 → pa 1; colour × luminance × pa × tf × channel alpha.
+        assert!((f[3] - 0.705882).abs() < 1e-12);
+        assert!((f[0] - 0.705882).abs() < 1e-12);
+        let f2 = fragment(0.5, 0.0, false, [0.5; 3], &uu);
+        let (tf, _) = transfer(0.5, 0.0, &uu);
+        let pa = 1.0 - (1.0 - tf).powf(0.5);
+        assert!((f2[3] - pa * 0.705882).abs() < 1e-12);
+    }
+
+    #[test]
+    fn colormaps_span_their_ends() {
+        let red = [1.0, 0.0, 0.0];
+        assert_eq!(colormap(0, 0.0, 1.0, red, red), [0.0, 0.0, 1.0]);
+        assert_eq!(colormap(0, 1.0, 1.0, red, red), [1.0, 0.0, 0.0]);
+        assert_eq!(
+            colormap(8, 1.0, 1.0, red, red),
+            red,
+            "increased transparency ends at the colour"
+        );
+        assert_eq!(colormap(8, 0.0, 1.0, red, red), [0.0; 3]);
+        assert_eq!(
+            colormap(6, 0.0, 1.0, red, red),
+            [1.0; 3],
+            "high-key starts white"
+        );
+        assert_eq!(
+            colormap(5, 0.25, -1.0, red, red),
+            [0.75; 3],
+            "monochrome inverted"
+        );
+    }
+}

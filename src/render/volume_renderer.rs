@@ -1,0 +1,938 @@
+//! The many-channel slice renderer (FluoRender `VolumeRenderer`, `MultiVolumeRenderer` and
+//! `RenderView::DrawVolumes`, reference §2–3, §11).
+//!
+//! Per frame:
+//!
+//! 1. The scene is cut into *draw units*: the layer list walked in reverse (groups last to
+//!    first, channels in a group last to first); a group (or the whole view) in depth mode is
+//!    one unit whose channels are interleaved slice by slice inside each brick.
+//! 2. Each unit draws its bricks back to front into the **channel buffer** (RGBA32F): the
+//!    slices of each brick are view-aligned polygons ([`super::slicing`]), blended with
+//!    ONE / ONE_MINUS_SRC_ALPHA (DVR) or MAX (MIP). Bricks come from the [`TexturePool`]; bricks
+//!    whose voxels are all zero are skipped when zero maps to nothing.
+//! 3. The channel buffer goes into the **output buffer** through the channel's 2-D adjustment
+//!    (`glsl/compose/channel_to_output.frag`), added (composite) or laid over (layered, depth).
+//! 4. The output buffer goes onto the **base buffer**, cleared to the background, through the
+//!    view's adjustment (`glsl/compose/output_to_base.frag`).
+//!
+//! Streaming (§3): with a time budget a frame stops after the brick that exceeds it; the
+//! channel buffer persists, and the output buffer is restored each frame from the
+//! **temporary buffer** (its snapshot before the current unit), so a partially drawn channel is
+//! composited correctly and the final frame equals an unbudgeted one.
+//!
+//! Deliberate differences from FluoRender (kept small, stated here): slices are drawn straight
+//! into the full-size channel buffer (FluoRender's separate blend buffer at a zoom-dependent
+//! scale and its Lanczos resampling are not used); MIP with a colormap colours each sample and
+//! keeps the per-component maximum instead of FluoRender's float encoding of §2.10.
+
+use super::pool::{PoolStats, TexturePool};
+use super::slicing::{self, RateContext};
+use super::transfer::{self, VolumeUniforms};
+use crate::assets::Assets;
+use crate::gpu::{
+    Blend, Buffer, Framebuffer, GpuContext, GpuError, Program, ProgramCache, VertexArray,
+};
+use crate::scene::{MixMode, RenderMode, Scene, ToneMap};
+use crate::volume::brick::{self, Brick};
+use glam::{DMat4, DVec3, DVec4};
+use std::collections::HashMap;
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+/// The variant of the volume shader a channel needs (FluoRender's `ShaderParams`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct VolumeShaderKey {
+    /// Gradient needed (shading, boundary, gradient colormap).
+    pub gradient: bool,
+    /// Shading on.
+    pub shading: bool,
+    /// Depth attenuation on.
+    pub fog: bool,
+    /// Clip planes cut the volume.
+    pub clip: bool,
+    /// A mask texture is bound and shown.
+    pub mask: bool,
+    /// Alpha disabled.
+    pub solid: bool,
+    /// Main colour mode is colormap.
+    pub main_colormap: bool,
+    /// Mask colour mode is colormap.
+    pub mask_colormap: bool,
+    /// Colormap id (0..=8).
+    pub colormap: u32,
+    /// Colormap value source.
+    pub colormap_proj: u32,
+}
+
+impl VolumeShaderKey {
+    /// The `#define`s of this variant.
+    pub fn defines(&self) -> Vec<(String, String)> {
+        let mut d = Vec::new();
+        let mut flag = |on: bool, name: &str| {
+            if on {
+                d.push((name.to_string(), "1".to_string()));
+            }
+        };
+        flag(self.gradient || self.shading, "USE_GRADIENT");
+        flag(self.shading, "USE_SHADING");
+        flag(self.fog, "USE_FOG");
+        flag(self.clip, "USE_CLIP");
+        flag(self.mask, "USE_MASK");
+        flag(self.solid, "SOLID");
+        flag(self.main_colormap, "MAIN_COLORMAP");
+        flag(self.mask_colormap, "MASK_COLORMAP");
+        d.push(("COLORMAP_ID".into(), self.colormap.to_string()));
+        d.push(("COLORMAP_PROJ".into(), self.colormap_proj.to_string()));
+        d
+    }
+
+    /// A representative set of variants (every flag alone, every colormap and projection), for
+    /// the shader tests.
+    pub fn representative() -> Vec<Self> {
+        let base = Self::default();
+        let mut v = vec![
+            base,
+            Self {
+                gradient: true,
+                ..base
+            },
+            Self {
+                shading: true,
+                ..base
+            },
+            Self { fog: true, ..base },
+            Self { clip: true, ..base },
+            Self { mask: true, ..base },
+            Self {
+                solid: true,
+                ..base
+            },
+            Self {
+                gradient: true,
+                shading: true,
+                fog: true,
+                clip: true,
+                mask: true,
+                main_colormap: true,
+                mask_colormap: true,
+                colormap: 4,
+                colormap_proj: 8,
+                solid: false,
+            },
+        ];
+        for colormap in 0..=8 {
+            v.push(Self {
+                main_colormap: true,
+                colormap,
+                ..base
+            });
+        }
+        for colormap_proj in [1, 2, 3, 4, 8] {
+            v.push(Self {
+                main_colormap: true,
+                colormap_proj,
+                gradient: colormap_proj == 8,
+                ..base
+            });
+        }
+        v
+    }
+}
+
+impl Default for VolumeShaderKey {
+    fn default() -> Self {
+        Self {
+            gradient: false,
+            shading: false,
+            fog: false,
+            clip: false,
+            mask: false,
+            solid: false,
+            main_colormap: false,
+            mask_colormap: false,
+            colormap: 0,
+            colormap_proj: 1,
+        }
+    }
+}
+
+/// Renderer settings (FluoRender `memory` settings, §9.2).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct RendererSettings {
+    /// Largest brick edge (`force_brick_size`, default 256).
+    pub brick_size: u32,
+    /// GPU memory budget for brick textures, MiB.
+    pub gpu_memory_mb: f64,
+    /// The camera is moving: sample rate × 0.5.
+    pub interactive: bool,
+    /// Rendering for capture (image file, movie): sample rate × 2.
+    pub capture: bool,
+}
+
+impl Default for RendererSettings {
+    fn default() -> Self {
+        Self {
+            brick_size: 256,
+            gpu_memory_mb: 2048.0,
+            interactive: false,
+            capture: false,
+        }
+    }
+}
+
+/// What one call drew.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct FrameStats {
+    /// The frame is complete (every unit drawn).
+    pub done: bool,
+    /// Bricks drawn in this call.
+    pub bricks_drawn: usize,
+    /// Bricks skipped as empty in this call.
+    pub bricks_empty: usize,
+    /// Slice polygons drawn in this call (per channel).
+    pub slices: usize,
+    /// Draw units (channels or depth groups) in the frame.
+    pub units: usize,
+    /// Milliseconds spent in this call (GL finished).
+    pub ms: f64,
+    /// Texture pool counters (cumulative).
+    pub pool: PoolStats,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum UnitKind {
+    Single(usize),
+    Depth(Vec<usize>),
+}
+
+#[derive(Clone, Debug)]
+struct Unit {
+    kind: UnitKind,
+    into_output: Blend,
+}
+
+struct Progress {
+    units: Vec<Unit>,
+    unit: usize,
+    started: bool,
+    order: Vec<usize>,
+    cursor: usize,
+    output_partial: bool,
+}
+
+/// Channel-independent geometry of one frame.
+#[derive(Clone, Copy, Debug)]
+struct FrameGeometry {
+    proj: DMat4,
+}
+
+/// The renderer: programs, buffers and the brick pool, reused across frames.
+pub struct VolumeRenderer {
+    assets: Assets,
+    programs: ProgramCache<VolumeShaderKey>,
+    to_output: Program,
+    to_base: Program,
+    copy: Program,
+    slice_vbo: Buffer,
+    slice_vao: VertexArray,
+    quad: VertexArray,
+    chan: Framebuffer,
+    output: Framebuffer,
+    temp: Framebuffer,
+    base: Framebuffer,
+    /// Brick textures.
+    pub pool: TexturePool,
+    layouts: HashMap<([u32; 3], u32), Rc<Vec<Brick>>>,
+    empty: HashMap<(usize, usize), bool>,
+    /// Settings.
+    pub settings: RendererSettings,
+    size: [u32; 2],
+    progress: Option<Progress>,
+}
+
+fn f32s(m: DMat4) -> [f32; 16] {
+    m.to_cols_array().map(|v| v as f32)
+}
+
+fn v4(v: [f64; 4]) -> [f32; 4] {
+    v.map(|x| x as f32)
+}
+
+impl VolumeRenderer {
+    /// A renderer for `w`×`h` images.
+    pub fn new(
+        gpu: &GpuContext,
+        assets: &Assets,
+        w: u32,
+        h: u32,
+        settings: RendererSettings,
+    ) -> Result<Self, GpuError> {
+        let gl = gpu.gl();
+        let full = |frag: &str| Program::from_assets(gl, assets, "util/fullscreen.vert", frag, &[]);
+        let slice_vbo = Buffer::new(gl)?;
+        let slice_vao = VertexArray::new(gl, &slice_vbo, &[3, 3])?;
+        Ok(Self {
+            assets: assets.clone(),
+            programs: ProgramCache::default(),
+            to_output: full("compose/channel_to_output.frag")?,
+            to_base: full("compose/output_to_base.frag")?,
+            copy: full("util/copy.frag")?,
+            slice_vbo,
+            slice_vao,
+            quad: VertexArray::empty(gl)?,
+            chan: Framebuffer::new_rgba32f_mipmapped(gl, w, h, "channel buffer")?,
+            output: Framebuffer::new_rgba32f(gl, w, h, "output buffer")?,
+            temp: Framebuffer::new_rgba32f(gl, w, h, "temporary buffer")?,
+            base: Framebuffer::new_rgba32f(gl, w, h, "base buffer")?,
+            pool: TexturePool::new(settings.gpu_memory_mb),
+            layouts: HashMap::new(),
+            empty: HashMap::new(),
+            settings,
+            size: [w, h],
+            progress: None,
+        })
+    }
+
+    /// Image size.
+    pub fn size(&self) -> [u32; 2] {
+        self.size
+    }
+
+    /// Forgets the frame in progress: the next call starts a new one (after any scene change).
+    pub fn restart(&mut self) {
+        self.progress = None;
+    }
+
+    /// The base buffer (the finished image over the background).
+    pub fn base(&self) -> &Framebuffer {
+        &self.base
+    }
+
+    /// The output buffer (all channels, before the view's adjustment).
+    pub fn output(&self) -> &Framebuffer {
+        &self.output
+    }
+
+    /// Draws the whole frame.
+    pub fn render(&mut self, gpu: &GpuContext, scene: &Scene) -> Result<FrameStats, GpuError> {
+        self.restart();
+        self.render_progressive(gpu, scene, None)
+    }
+
+    /// Draws as much of the frame as `budget` allows (at least one brick), continuing the frame
+    /// in progress, and composes the base buffer from what is drawn so far.
+    pub fn render_progressive(
+        &mut self,
+        gpu: &GpuContext,
+        scene: &Scene,
+        budget: Option<Duration>,
+    ) -> Result<FrameStats, GpuError> {
+        let start = Instant::now();
+        let mut stats = FrameStats::default();
+        // Hidden channels hold no GPU memory.
+        for (c, ch) in scene.channels.iter().enumerate() {
+            if !ch.settings.visible && self.pool.holds_channel(c) {
+                self.pool.evict_channel(c);
+            }
+        }
+        let geometry = FrameGeometry {
+            proj: scene
+                .camera
+                .projection(self.size[0] as f64 / self.size[1] as f64),
+        };
+        if self.progress.is_none() {
+            let units = plan_units(scene);
+            self.output.bind();
+            gpu.clear_color([0.0; 4]);
+            if budget.is_some() {
+                self.temp.bind();
+                gpu.clear_color([0.0; 4]);
+            }
+            self.progress = Some(Progress {
+                units,
+                unit: 0,
+                started: false,
+                order: Vec::new(),
+                cursor: 0,
+                output_partial: false,
+            });
+        }
+        let over_budget = |drawn: usize| budget.is_some_and(|b| drawn > 0 && start.elapsed() >= b);
+        // Work on the frame state outside `self`, so drawing can borrow the renderer freely.
+        let mut p = self
+            .progress
+            .take()
+            .ok_or_else(|| GpuError::Resource("no frame in progress".into()))?;
+        stats.units = p.units.len();
+        let result = (|| -> Result<(), GpuError> {
+            while p.unit < p.units.len() {
+                if p.output_partial {
+                    // Restore the output to its state before the current unit.
+                    self.output.bind();
+                    gpu.set_blend(None);
+                    self.copy.use_program();
+                    self.copy.set_i32("tex0", 0);
+                    self.temp.color.bind(0);
+                    self.quad.draw(glow::TRIANGLES, 0, 3);
+                    p.output_partial = false;
+                }
+                let unit = p.units[p.unit].clone();
+                if !p.started {
+                    self.chan.bind();
+                    gpu.clear_color([0.0; 4]);
+                    p.order = self.unit_order(scene, &unit);
+                    p.cursor = 0;
+                    p.started = true;
+                }
+                // Draw bricks of the current unit until done or out of time.
+                while p.cursor < p.order.len() && !over_budget(stats.bricks_drawn) {
+                    self.draw_unit_brick(
+                        gpu,
+                        scene,
+                        &unit,
+                        p.order[p.cursor],
+                        geometry,
+                        &mut stats,
+                    )?;
+                    p.cursor += 1;
+                }
+                self.composite_unit(gpu, scene, &unit)?;
+                if p.cursor < p.order.len() {
+                    // Out of time inside this unit: show it partially, restore next frame.
+                    p.output_partial = true;
+                    return Ok(());
+                }
+                if budget.is_some() {
+                    self.snapshot_output(gpu);
+                }
+                p.unit += 1;
+                p.started = false;
+                if over_budget(stats.bricks_drawn) {
+                    return Ok(());
+                }
+            }
+            Ok(())
+        })();
+        stats.done = p.unit >= p.units.len();
+        self.progress = Some(p);
+        result?;
+        self.compose_base(gpu, scene);
+        gpu.finish();
+        stats.ms = start.elapsed().as_secs_f64() * 1e3;
+        stats.pool = self.pool.stats;
+        crate::gl_check!(gpu.gl())?;
+        Ok(stats)
+    }
+
+    fn snapshot_output(&self, gpu: &GpuContext) {
+        self.temp.bind();
+        gpu.set_blend(None);
+        self.copy.use_program();
+        self.copy.set_i32("tex0", 0);
+        self.output.color.bind(0);
+        self.quad.draw(glow::TRIANGLES, 0, 3);
+    }
+
+    fn layout(&mut self, dims: [u32; 3]) -> Rc<Vec<Brick>> {
+        let key = (dims, self.settings.brick_size);
+        self.layouts
+            .entry(key)
+            .or_insert_with(|| Rc::new(brick::bricks(dims, key.1)))
+            .clone()
+    }
+
+    /// The unit's brick order (back to front) from its first channel's layout.
+    fn unit_order(&mut self, scene: &Scene, unit: &Unit) -> Vec<usize> {
+        let c = match &unit.kind {
+            UnitKind::Single(c) => *c,
+            UnitKind::Depth(cs) => cs[0],
+        };
+        let src = &scene.channels[c].source;
+        let (dims, spacing) = (src.dims(), src.spacing());
+        let bricks = self.layout(dims);
+        let (dir, _) = view_dirs(scene, dims, spacing);
+        let eye = if scene.camera.perspective {
+            let m = (scene.camera.view() * scene.camera.model(dims, spacing)).inverse();
+            let e = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
+            Some(DVec3::new(e.x, e.y, e.z) / e.w)
+        } else {
+            None
+        };
+        slicing::sort_bricks_back_to_front(&bricks, dir, eye)
+    }
+
+    fn program_for(
+        &mut self,
+        gpu: &GpuContext,
+        key: VolumeShaderKey,
+    ) -> Result<Rc<Program>, GpuError> {
+        let assets = self.assets.clone();
+        self.programs.get_or_create(&key, || {
+            Program::from_assets(
+                gpu.gl(),
+                &assets,
+                "volume/volume.vert",
+                "volume/volume.frag",
+                &key.defines(),
+            )
+        })
+    }
+
+    /// Whether brick `b` of channel `c` can be skipped: all its voxels are zero and zero draws
+    /// nothing with these settings.
+    fn brick_is_skippable(
+        &mut self,
+        scene: &Scene,
+        c: usize,
+        b: &Brick,
+        u: &VolumeUniforms,
+    ) -> bool {
+        let zero = transfer::fragment(0.0, 0.0, false, [0.5; 3], u);
+        if zero.iter().any(|&v| v != 0.0) {
+            return false;
+        }
+        if let Some(&e) = self.empty.get(&(c, b.index)) {
+            return e;
+        }
+        let src = &scene.channels[c].source;
+        let e = match src.box_is_empty(&b.voxels) {
+            Some(e) => e,
+            None => self
+                .pool
+                .read_brick(src.as_ref(), b)
+                .iter()
+                .all(|&v| v == 0),
+        };
+        self.empty.insert((c, b.index), e);
+        e
+    }
+
+    fn channel_key(scene: &Scene, c: usize, u: &VolumeUniforms) -> VolumeShaderKey {
+        let s = &scene.channels[c].settings;
+        VolumeShaderKey {
+            gradient: s.boundary[0] > 0.0 || (s.colormap_proj == 8 && u.main_colormap),
+            shading: s.shading,
+            fog: scene.fog.enabled,
+            clip: s.clip != [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
+            mask: false,
+            solid: u.solid,
+            main_colormap: u.main_colormap,
+            mask_colormap: u.mask_colormap,
+            colormap: u.colormap,
+            colormap_proj: u.colormap_proj,
+        }
+    }
+
+    fn uniforms(&self, scene: &Scene, c: usize) -> (VolumeUniforms, f64) {
+        let ch = &scene.channels[c];
+        let src = &ch.source;
+        let dims = src.dims();
+        let rate = slicing::effective_rate(
+            ch.settings.sample_rate,
+            RateContext {
+                interactive: self.settings.interactive,
+                capture: self.settings.capture,
+                voxels: dims.iter().map(|&d| d as u64).product(),
+            },
+        );
+        let ss = transfer::scalar_scale(src.sample_type(), src.max_value());
+        (VolumeUniforms::new(&ch.settings, ss, rate), rate)
+    }
+
+    /// Sets every per-channel uniform of `program` for channel `c`.
+    fn set_channel_uniforms(
+        &self,
+        program: &Program,
+        scene: &Scene,
+        c: usize,
+        u: &VolumeUniforms,
+        g: FrameGeometry,
+    ) {
+        let src = &scene.channels[c].source;
+        let (dims, spacing) = (src.dims(), src.spacing());
+        let mv = scene.camera.view() * scene.camera.model(dims, spacing);
+        let (_, light) = view_dirs(scene, dims, spacing);
+        program.use_program();
+        program.set_i32("tex0", 0);
+        program.set_i32("tex2", 2);
+        program.set_mat4("matrix0", &f32s(g.proj));
+        program.set_mat4("matrix1", &f32s(mv));
+        program.set_vec4(
+            "loc0",
+            [light.x as f32, light.y as f32, light.z as f32, 0.0],
+        );
+        program.set_vec4("loc1", v4(u.loc1));
+        program.set_vec4("loc2", v4(u.loc2));
+        program.set_vec4("loc3", v4(u.loc3));
+        program.set_vec4(
+            "loc5",
+            [spacing[0] as f32, spacing[1] as f32, spacing[2] as f32, 0.0],
+        );
+        program.set_vec4("loc6", v4(u.loc6));
+        let (fs, fe) = fog_range(scene, dims, spacing);
+        program.set_vec4(
+            "loc8",
+            [scene.fog.intensity as f32, fs as f32, fe as f32, 0.0],
+        );
+        program.set_vec4(
+            "loc9",
+            [u.loc9[0] as f32, u.loc9[1] as f32, u.loc9[2] as f32, 1.0],
+        );
+        program.set_vec4(
+            "loc16",
+            [u.loc16[0] as f32, u.loc16[1] as f32, u.loc16[2] as f32, 1.0],
+        );
+        for (i, plane) in u.clip.iter().enumerate() {
+            program.set_vec4(&format!("loc{}", 10 + i), v4(*plane));
+        }
+        program.set_vec4(
+            "loc17",
+            [u.loc17[0] as f32, u.loc17[1] as f32, u.loc17[2] as f32, 0.0],
+        );
+        program.set_vec4(
+            "loc18",
+            [u.loc18[0] as f32, u.loc18[1] as f32, u.loc18[2] as f32, 0.0],
+        );
+        // Fog fades to black (FluoRender's default `clear_color_bg` 0).
+        program.set_vec4("loc19", [0.0, 0.0, 0.0, 0.0]);
+    }
+
+    /// Sets the per-brick uniforms and binds the brick's data texture.
+    fn bind_brick(
+        &mut self,
+        gpu: &GpuContext,
+        program: &Program,
+        scene: &Scene,
+        c: usize,
+        b: &Brick,
+        u: &VolumeUniforms,
+    ) -> Result<(), GpuError> {
+        let s = b.voxels.size;
+        program.set_vec4(
+            "loc4",
+            [
+                1.0 / s[0] as f32,
+                1.0 / s[1] as f32,
+                1.0 / s[2] as f32,
+                u.opacity_exponent as f32,
+            ],
+        );
+        let d = &b.dbox;
+        let m2 = DMat4::from_translation(DVec3::from(d.min))
+            * DMat4::from_scale(DVec3::new(
+                d.max[0] - d.min[0],
+                d.max[1] - d.min[1],
+                d.max[2] - d.min[2],
+            ));
+        program.set_mat4("matrix2", &f32s(m2));
+        let src = scene.channels[c].source.clone();
+        self.pool.get(gpu, (c, b.index), b, src.as_ref())?.bind(0);
+        Ok(())
+    }
+
+    fn draw_unit_brick(
+        &mut self,
+        gpu: &GpuContext,
+        scene: &Scene,
+        unit: &Unit,
+        bi: usize,
+        g: FrameGeometry,
+        stats: &mut FrameStats,
+    ) -> Result<(), GpuError> {
+        let channels: Vec<usize> = match &unit.kind {
+            UnitKind::Single(c) => vec![*c],
+            UnitKind::Depth(cs) => cs.clone(),
+        };
+        let first = channels[0];
+        let src0 = scene.channels[first].source.clone();
+        let (dims, spacing) = (src0.dims(), src0.spacing());
+        let bricks = self.layout(dims);
+        let b = &bricks[bi];
+        // Per channel: uniforms, program, and whether this brick is drawn at all.
+        let mut draws = Vec::new();
+        for &c in &channels {
+            let (u, _) = self.uniforms(scene, c);
+            if self.brick_is_skippable(scene, c, b, &u) {
+                stats.bricks_empty += 1;
+                continue;
+            }
+            let key = Self::channel_key(scene, c, &u);
+            let program = self.program_for(gpu, key)?;
+            draws.push((c, u, program));
+        }
+        if draws.is_empty() {
+            return Ok(());
+        }
+        let (dir, _) = view_dirs(scene, dims, spacing);
+        let (_, rate0) = self.uniforms(scene, first);
+        let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
+        let slices = slicing::brick_slices(b, dir, dt);
+        // One vertex buffer for the brick: every slice fan-triangulated, ranges remembered.
+        let mut verts: Vec<f32> = Vec::new();
+        let mut ranges = Vec::with_capacity(slices.len());
+        for s in &slices {
+            let first_vertex = verts.len() / 6;
+            for tri in slicing::fan(s.vertices.len()) {
+                for &i in &tri {
+                    let v = &s.vertices[i];
+                    verts.extend(v.pos.iter().chain(v.tex.iter()).map(|&x| x as f32));
+                }
+            }
+            ranges.push((first_vertex as i32, (verts.len() / 6 - first_vertex) as i32));
+        }
+        self.slice_vbo.upload_f32(&verts);
+        self.chan.bind();
+        let mip = scene.channels[first].settings.render_mode == RenderMode::Mip;
+        gpu.set_blend(Some(if mip { Blend::MAX } else { Blend::OVER }));
+        if draws.len() == 1 {
+            let (c, u, program) = &draws[0];
+            self.set_channel_uniforms(program, scene, *c, u, g);
+            self.bind_brick(gpu, program, scene, *c, b, u)?;
+            self.slice_vao
+                .draw(glow::TRIANGLES, 0, (verts.len() / 6) as i32);
+            stats.slices += slices.len();
+        } else {
+            // Depth mode: each slice of this brick, for each channel in turn (§2.13).
+            for &(start, count) in &ranges {
+                for (c, u, program) in &draws {
+                    self.set_channel_uniforms(program, scene, *c, u, g);
+                    self.bind_brick(gpu, program, scene, *c, b, u)?;
+                    self.slice_vao.draw(glow::TRIANGLES, start, count);
+                    stats.slices += 1;
+                }
+            }
+        }
+        stats.bricks_drawn += 1;
+        Ok(())
+    }
+
+    /// The channel buffer into the output buffer with the unit's (first channel's) adjustment.
+    fn composite_unit(
+        &mut self,
+        gpu: &GpuContext,
+        scene: &Scene,
+        unit: &Unit,
+    ) -> Result<(), GpuError> {
+        let c = match &unit.kind {
+            UnitKind::Single(c) => *c,
+            UnitKind::Depth(cs) => cs[0],
+        };
+        let tone = scene.channels[c].settings.tone;
+        if tone.uses_hdr() {
+            self.chan.generate_mipmaps();
+        }
+        self.output.bind();
+        gpu.set_blend(Some(unit.into_output));
+        set_tone(&self.to_output, &tone);
+        self.chan.color.bind(0);
+        self.quad.draw(glow::TRIANGLES, 0, 3);
+        Ok(())
+    }
+
+    fn compose_base(&self, gpu: &GpuContext, scene: &Scene) {
+        self.base.bind();
+        let bg = scene.background;
+        gpu.clear_color([bg[0] as f32, bg[1] as f32, bg[2] as f32, 1.0]);
+        gpu.set_blend(Some(Blend {
+            equation: glow::FUNC_ADD,
+            src: glow::SRC_ALPHA,
+            dst: glow::ONE_MINUS_SRC_ALPHA,
+        }));
+        set_tone(&self.to_base, &scene.tone);
+        self.output.color.bind(0);
+        self.quad.draw(glow::TRIANGLES, 0, 3);
+        gpu.set_blend(None);
+    }
+}
+
+fn set_tone(p: &Program, t: &ToneMap) {
+    p.use_program();
+    p.set_i32("tex0", 0);
+    p.set_vec4(
+        "loc0",
+        [t.gamma[0] as f32, t.gamma[1] as f32, t.gamma[2] as f32, 1.0],
+    );
+    let b = t
+        .brightness
+        .map(|b| ToneMap::effective_brightness(b) as f32);
+    p.set_vec4("loc1", [b[0], b[1], b[2], 1.0]);
+    p.set_vec4(
+        "loc2",
+        [t.hdr[0] as f32, t.hdr[1] as f32, t.hdr[2] as f32, 0.0],
+    );
+}
+
+/// (slicing direction in unit coordinates, snapped; light direction in object space).
+pub fn view_dirs(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (DVec3, DVec3) {
+    let scale = DVec3::new(
+        dims[0] as f64 * spacing[0],
+        dims[1] as f64 * spacing[1],
+        dims[2] as f64 * spacing[2],
+    );
+    let eye_from_object = scene.camera.view()
+        * scene.camera.model(dims, spacing)
+        * DMat4::from_scale(DVec3::ONE / scale);
+    let dir = slicing::unit_view_direction(eye_from_object, scale, true);
+    let light = eye_from_object.inverse() * DVec4::new(0.0, 0.0, -1.0, 0.0);
+    (dir, DVec3::new(light.x, light.y, light.z).normalize())
+}
+
+/// Fog range (§2.8): min and max |eye z| of the volume's 8 corners.
+pub fn fog_range(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (f64, f64) {
+    let mv = scene.camera.view() * scene.camera.model(dims, spacing);
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..8 {
+        let p = DVec4::new(
+            (i & 1) as f64,
+            ((i >> 1) & 1) as f64,
+            ((i >> 2) & 1) as f64,
+            1.0,
+        );
+        let e = mv * p;
+        let z = (e.z / e.w).abs();
+        lo = lo.min(z);
+        hi = hi.max(z);
+    }
+    (lo, hi)
+}
+
+/// The draw units as (channels, added into the output?) for the CPU reference renderer.
+pub fn plan_units_for_reference(scene: &Scene) -> Vec<(Vec<usize>, bool)> {
+    plan_units(scene)
+        .into_iter()
+        .map(|u| {
+            let add = u.into_output == Blend::ADD;
+            match u.kind {
+                UnitKind::Single(c) => (vec![c], add),
+                UnitKind::Depth(cs) => (cs, add),
+            }
+        })
+        .collect()
+}
+
+/// The draw units of a scene (see the module docs), in drawing order.
+fn plan_units(scene: &Scene) -> Vec<Unit> {
+    let visible = |c: usize| scene.channels.get(c).is_some_and(|ch| ch.settings.visible);
+    let into_output = match scene.mix {
+        MixMode::Composite => Blend::ADD,
+        MixMode::Layered | MixMode::Depth => Blend::OVER,
+    };
+    let same_layout = |cs: &[usize]| {
+        cs.windows(2)
+            .all(|w| scene.channels[w[0]].source.dims() == scene.channels[w[1]].source.dims())
+    };
+    let depth_unit = |cs: Vec<usize>| -> Vec<Unit> {
+        if cs.is_empty() {
+            return vec![];
+        }
+        if same_layout(&cs) {
+            vec![Unit {
+                kind: UnitKind::Depth(cs),
+                into_output: Blend::OVER,
+            }]
+        } else {
+            tracing::warn!("depth mixing needs channels of equal size; drawing them one by one");
+            cs.into_iter()
+                .map(|c| Unit {
+                    kind: UnitKind::Single(c),
+                    into_output,
+                })
+                .collect()
+        }
+    };
+    if scene.mix == MixMode::Depth {
+        let cs: Vec<usize> = scene
+            .groups
+            .iter()
+            .filter(|g| g.visible)
+            .flat_map(|g| g.channels.iter().copied())
+            .filter(|&c| visible(c))
+            .collect();
+        return depth_unit(cs);
+    }
+    let mut units = Vec::new();
+    for g in scene.groups.iter().rev().filter(|g| g.visible) {
+        let cs: Vec<usize> = g.channels.iter().copied().filter(|&c| visible(c)).collect();
+        if g.mix == MixMode::Depth {
+            units.extend(depth_unit(cs));
+        } else {
+            units.extend(cs.into_iter().rev().map(|c| Unit {
+                kind: UnitKind::Single(c),
+                into_output,
+            }));
+        }
+    }
+    units
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ChannelSettings, Group, SceneChannel};
+    use crate::volume::{Volume, Voxels};
+    use std::sync::Arc;
+
+    fn scene(n: usize) -> Scene {
+        let chans = (0..n)
+            .map(|i| SceneChannel {
+                name: format!("c{i}"),
+                source: Arc::new(
+                    Volume::new("v", [4, 4, 4], Voxels::U8(vec![1; 64]))
+                        .unwrap_or_else(|e| panic!("{e}")),
+                ),
+                settings: ChannelSettings::default(),
+            })
+            .collect();
+        Scene::new(chans)
+    }
+
+    #[test]
+    fn units_walk_layers_in_reverse() {
+        let mut s = scene(3);
+        let u = plan_units(&s);
+        assert_eq!(
+            u.iter().map(|u| u.kind.clone()).collect::<Vec<_>>(),
+            vec![
+                UnitKind::Single(2),
+                UnitKind::Single(1),
+                UnitKind::Single(0)
+            ]
+        );
+        assert_eq!(u[0].into_output, Blend::ADD);
+        s.channels[1].settings.visible = false;
+        assert_eq!(plan_units(&s).len(), 2);
+        s.mix = MixMode::Depth;
+        let u = plan_units(&s);
+        assert_eq!(u.len(), 1);
+        assert_eq!(u[0].kind, UnitKind::Depth(vec![0, 2]));
+        s.mix = MixMode::Layered;
+        s.groups = vec![
+            Group {
+                name: "a".into(),
+                channels: vec![0],
+                mix: MixMode::Composite,
+                tone: ToneMap::identity(),
+                visible: true,
+            },
+            Group {
+                name: "b".into(),
+                channels: vec![1, 2],
+                mix: MixMode::Depth,
+                tone: ToneMap::identity(),
+                visible: true,
+            },
+        ];
+        s.channels[1].settings.visible = true;
+        let u = plan_units(&s);
+        assert_eq!(u[0].kind, UnitKind::Depth(vec![1, 2]));
+        assert_eq!(u[1].kind, UnitKind::Single(0));
+        assert_eq!(u[1].into_output, Blend::OVER);
+    }
+
+    #[test]
+    fn representative_keys_are_distinct() {
+        let keys = VolumeShaderKey::representative();
+        let set: std::collections::HashSet<_> = keys.iter().collect();
+        assert!(set.len() >= 20);
+    }
+}

@@ -1,0 +1,340 @@
+//! The slice renderer on llvmpipe against the CPU reference (f64), streaming, bricks, pool.
+//!
+//! Tolerances are set on Mesa 22.3.6 llvmpipe (CI's device): its LINEAR filter on R8 textures
+//! uses 8-bit weights, and the GL path runs in f32, so single pixels at brick and polygon edges
+//! differ by a few percent while the mean stays tiny.
+
+use crate::support::{disk_assets, headless_gpu};
+use fluorender::gpu::{GlBackend, GpuContext};
+use fluorender::render::reference;
+use fluorender::render::volume_renderer::{RendererSettings, VolumeRenderer};
+use fluorender::scene::{
+    ChannelSettings, ColorMode, Group, MixMode, RenderMode, Scene, SceneChannel, ToneMap,
+};
+use fluorender::volume::{Volume, Voxels};
+use std::sync::Arc;
+use std::time::Duration;
+
+const W: u32 = 64;
+const H: u32 = 64;
+
+/// A 32×28×20 u8 volume: a bright ball at `c` plus a dim x-ramp (so colormaps and thresholds see
+/// a range of values).
+fn blob_volume(c: [f64; 3], r: f64) -> Volume {
+    blob_volume_ramp(c, r, true)
+}
+
+fn blob_volume_ramp(c: [f64; 3], r: f64, with_ramp: bool) -> Volume {
+    let dims = [32u32, 28, 20];
+    let mut v = Vec::with_capacity(32 * 28 * 20);
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let d = ((x as f64 + 0.5 - c[0]).powi(2)
+                    + (y as f64 + 0.5 - c[1]).powi(2)
+                    + (z as f64 + 0.5 - c[2]).powi(2))
+                .sqrt();
+                let ball = 255.0 * (-(d / r).powi(2)).exp();
+                let ramp = if with_ramp && (6..26).contains(&y) && (4..16).contains(&z) {
+                    40.0 * x as f64 / 31.0
+                } else {
+                    0.0
+                };
+                v.push((ball + ramp).round().min(255.0) as u8);
+            }
+        }
+    }
+    Volume::new("blob", dims, Voxels::U8(v)).unwrap()
+}
+
+fn channel(name: &str, vol: Volume, color: [f64; 3]) -> SceneChannel {
+    SceneChannel {
+        name: name.into(),
+        source: Arc::new(vol),
+        settings: ChannelSettings::with_color(color),
+    }
+}
+
+fn two_channel_scene() -> Scene {
+    Scene::new(vec![
+        channel("a", blob_volume([12.0, 12.0, 9.0], 6.0), [1.0, 0.2, 0.1]),
+        channel("b", blob_volume([20.0, 16.0, 11.0], 5.0), [0.1, 0.9, 0.3]),
+    ])
+}
+
+fn settings(brick: u32) -> RendererSettings {
+    RendererSettings {
+        brick_size: brick,
+        ..RendererSettings::default()
+    }
+}
+
+fn gl_render(gpu: &GpuContext, scene: &Scene, s: RendererSettings) -> Vec<f32> {
+    let mut r = VolumeRenderer::new(gpu, &disk_assets(), W, H, s).unwrap();
+    let st = r.render(gpu, scene).unwrap();
+    assert!(st.done);
+    r.base().read_rgba_f32()
+}
+
+/// (max, mean) absolute difference over RGB.
+fn diff(gl: &[f32], cpu: &reference::ImageF64) -> (f64, f64) {
+    let mut max = 0.0f64;
+    let mut sum = 0.0;
+    for (i, p) in cpu.px.iter().enumerate() {
+        for c in 0..3 {
+            let d = (gl[i * 4 + c] as f64 - p[c]).abs();
+            max = max.max(d);
+            sum += d;
+        }
+    }
+    (max, sum / (cpu.px.len() * 3) as f64)
+}
+
+fn lit(px: &[f32]) -> usize {
+    px.chunks_exact(4)
+        .filter(|p| p[0] + p[1] + p[2] > 0.05)
+        .count()
+}
+
+/// Renders on OSMesa and with the CPU reference; asserts they agree within the bounds.
+fn check(name: &str, scene: &Scene, brick: u32, max_tol: f64, mean_tol: f64) {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let gl = gl_render(&gpu, scene, settings(brick));
+    let cpu = reference::render(scene, &settings(brick), W, H);
+    let (max, mean) = diff(&gl, &cpu);
+    eprintln!("{name}: max {max:.4}, mean {mean:.5}, lit {}", lit(&gl));
+    assert!(lit(&gl) > 100, "{name}: image nearly empty");
+    assert!(
+        max <= max_tol && mean <= mean_tol,
+        "{name}: GL vs reference max {max:.4} mean {mean:.5}"
+    );
+}
+
+#[test]
+fn dvr_composite_matches_reference() {
+    check("dvr composite", &two_channel_scene(), 256, 0.01, 3e-4);
+}
+
+#[test]
+fn mip_matches_reference() {
+    let mut s = two_channel_scene();
+    for c in &mut s.channels {
+        c.settings.render_mode = RenderMode::Mip;
+    }
+    check("mip", &s, 256, 0.025, 3e-4);
+}
+
+#[test]
+fn layered_and_depth_mixing_match_reference() {
+    let mut s = two_channel_scene();
+    s.mix = MixMode::Layered;
+    check("layered", &s, 256, 0.015, 3e-4);
+    s.mix = MixMode::Depth;
+    check("depth", &s, 256, 0.015, 3e-4);
+}
+
+#[test]
+fn groups_match_reference() {
+    let mut s = Scene::new(vec![
+        channel("a", blob_volume([12.0, 12.0, 9.0], 6.0), [1.0, 0.2, 0.1]),
+        channel("b", blob_volume([20.0, 16.0, 11.0], 5.0), [0.1, 0.9, 0.3]),
+        channel("c", blob_volume([16.0, 8.0, 6.0], 4.0), [0.2, 0.3, 1.0]),
+    ]);
+    s.groups = vec![
+        Group {
+            name: "depth pair".into(),
+            channels: vec![0, 1],
+            mix: MixMode::Depth,
+            tone: ToneMap::identity(),
+            visible: true,
+        },
+        Group {
+            name: "single".into(),
+            channels: vec![2],
+            mix: MixMode::Composite,
+            tone: ToneMap::identity(),
+            visible: true,
+        },
+    ];
+    check("groups", &s, 256, 0.015, 3e-4);
+}
+
+#[test]
+fn colormap_inversion_thresholds_match_reference() {
+    let mut s = two_channel_scene();
+    let c = &mut s.channels[0].settings;
+    c.main_mode = ColorMode::Colormap;
+    c.colormap = 2; // hot
+    c.colormap_range = [0.1, 0.9];
+    check("colormap hot", &s, 256, 0.015, 3e-4);
+    let mut s2 = two_channel_scene();
+    s2.channels[1].settings.lo_thresh = 0.3;
+    s2.channels[1].settings.hi_thresh = 0.8;
+    s2.channels[1].settings.soft_thresh = 0.05;
+    s2.channels[0].settings.clip = [0.2, 0.8, 0.0, 1.0, 0.1, 1.0];
+    check("thresholds + clip", &s2, 256, 0.03, 3e-4);
+    let mut s3 = two_channel_scene();
+    s3.channels.truncate(1);
+    s3.groups[0].channels = vec![0];
+    s3.channels[0].settings.invert = true;
+    s3.channels[0].settings.alpha = 0.2;
+    check("inversion", &s3, 256, 0.03, 1e-3);
+}
+
+#[test]
+fn tone_mapping_matches_reference() {
+    let mut s = two_channel_scene();
+    s.channels[0].settings.tone = ToneMap {
+        gamma: [0.6, 1.0, 1.4],
+        brightness: [1.5, 1.2, 0.8],
+        hdr: [0.4, 0.2, 0.0],
+    };
+    s.tone = ToneMap {
+        gamma: [1.2, 1.2, 1.2],
+        brightness: [1.3, 1.3, 1.3],
+        hdr: [0.1, 0.1, 0.1],
+    };
+    s.background = [0.1, 0.1, 0.2];
+    check("tone mapping", &s, 256, 0.08, 2.5e-3);
+}
+
+#[test]
+fn rotated_and_perspective_views_match_reference() {
+    let mut s = two_channel_scene();
+    s.camera.obj_rot = [30.0, -40.0, 10.0];
+    check("rotated", &s, 256, 0.01, 2e-4);
+    s.camera.perspective = true;
+    s.camera.aov = 30.0;
+    check("perspective", &s, 256, 0.01, 2e-4);
+}
+
+#[test]
+fn many_bricks_give_the_one_brick_image() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let mut s = two_channel_scene();
+    s.camera.obj_rot = [20.0, 35.0, 0.0];
+    let one = gl_render(&gpu, &s, settings(256));
+    let many = gl_render(&gpu, &s, settings(8));
+    let worst = one
+        .iter()
+        .zip(&many)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    let mean = one
+        .iter()
+        .zip(&many)
+        .map(|(a, b)| (a - b).abs() as f64)
+        .sum::<f64>()
+        / one.len() as f64;
+    eprintln!("bricks 8 vs 1: max {worst:.4} mean {mean:.6}");
+    // Slices are anchored across bricks, so only edge-tie pixels differ.
+    assert!(
+        worst < 0.005 && mean < 1e-5,
+        "seams: max {worst} mean {mean}"
+    );
+    // And the CPU reference agrees with the bricked GL image.
+    let cpu = reference::render(&s, &settings(8), W, H);
+    let (max, mean) = diff(&many, &cpu);
+    assert!(
+        max < 0.01 && mean < 3e-4,
+        "bricked vs reference: {max} {mean}"
+    );
+}
+
+#[test]
+fn streaming_ends_with_the_unbudgeted_image() {
+    let Some(gpu) = headless_gpu(GlBackend::Egl) else {
+        return;
+    };
+    let s = two_channel_scene();
+    let full = gl_render(&gpu, &s, settings(8));
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    let mut frames = 0;
+    loop {
+        // A budget far below one brick: every frame draws exactly one brick.
+        let st = r
+            .render_progressive(&gpu, &s, Some(Duration::from_nanos(1)))
+            .unwrap();
+        frames += 1;
+        assert!(
+            st.bricks_drawn <= 1,
+            "one brick per frame, drew {}",
+            st.bricks_drawn
+        );
+        if st.done {
+            break;
+        }
+        assert!(frames < 10_000, "never finished");
+    }
+    assert!(
+        frames > 2,
+        "the budget should have split the frame ({frames})"
+    );
+    let streamed = r.base().read_rgba_f32();
+    let worst = full
+        .iter()
+        .zip(&streamed)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    // The output buffer is restored from its snapshot each frame: the final image is the same
+    // up to the float rounding of one extra copy pass (exactly zero on llvmpipe).
+    assert!(worst <= 1e-6, "streamed image differs by {worst}");
+}
+
+#[test]
+fn hidden_channels_hold_no_gpu_memory_and_the_pool_stays_in_budget() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let mut s = two_channel_scene();
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    r.render(&gpu, &s).unwrap();
+    assert!(r.pool.holds_channel(1));
+    s.channels[1].settings.visible = false;
+    r.render(&gpu, &s).unwrap();
+    assert!(!r.pool.holds_channel(1), "hidden channel still resident");
+    // A 16 KiB budget is smaller than the bricks of both channels: eviction keeps it there and
+    // the image is unchanged.
+    s.channels[1].settings.visible = true;
+    let big = gl_render(&gpu, &s, settings(16));
+    let tight = RendererSettings {
+        gpu_memory_mb: 16.0 / 1024.0,
+        ..settings(16)
+    };
+    let mut r2 = VolumeRenderer::new(&gpu, &disk_assets(), W, H, tight).unwrap();
+    r2.render(&gpu, &s).unwrap();
+    assert!(r2.pool.stats.evictions > 0, "{:?}", r2.pool.stats);
+    assert!(
+        r2.pool.used_bytes() <= 16 * 1024,
+        "{} bytes resident",
+        r2.pool.used_bytes()
+    );
+    let small = r2.base().read_rgba_f32();
+    assert_eq!(big, small, "eviction changed the image");
+}
+
+#[test]
+fn empty_bricks_are_skipped_unless_zero_is_visible() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    // A small ball without the ramp: most 8-voxel bricks hold only zeros.
+    let mut s = Scene::new(vec![channel(
+        "ball",
+        blob_volume_ramp([10.0, 10.0, 8.0], 3.0, false),
+        [1.0; 3],
+    )]);
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    let st = r.render(&gpu, &s).unwrap();
+    assert!(st.bricks_empty > 0, "{st:?}");
+    s.channels[0].settings.invert = true;
+    let st = r.render(&gpu, &s).unwrap();
+    assert_eq!(
+        st.bricks_empty, 0,
+        "inverted: zero voxels are bright, nothing may be skipped"
+    );
+}
