@@ -138,7 +138,7 @@ pub struct RenderArgs {
     pub sample_rate: Option<f64>,
     /// Channels to show, e.g. `0,3,10-20` (default all).
     #[arg(long, value_parser = parse_list, value_name = "LIST")]
-    pub channels: Option<Vec<usize>>,
+    pub channels: Option<IndexList>,
     /// Largest brick edge in voxels (FluoRender `force_brick_size`).
     #[arg(long, default_value_t = 256, value_name = "N")]
     pub brick_size: u32,
@@ -167,8 +167,12 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     }
 }
 
+/// Sorted unique indices, e.g. from `0,3,10-20`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IndexList(pub Vec<usize>);
+
 /// Parses `0,3,10-20` into sorted unique indices.
-pub fn parse_list(s: &str) -> Result<Vec<usize>, String> {
+pub fn parse_list(s: &str) -> Result<IndexList, String> {
     let mut out = std::collections::BTreeSet::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let bad = || format!("{part:?} is not an index or a range like 3-7");
@@ -191,7 +195,7 @@ pub fn parse_list(s: &str) -> Result<Vec<usize>, String> {
     if out.is_empty() {
         return Err("empty channel list".into());
     }
-    Ok(out.into_iter().collect())
+    Ok(IndexList(out.into_iter().collect()))
 }
 
 /// FluoRender 2.34 colormap names → ids (§2.6).
@@ -256,7 +260,7 @@ mod tests {
 
     #[test]
     fn lists_vectors_colormaps() {
-        assert_eq!(parse_list("3,0-2, 7").unwrap(), vec![0, 1, 2, 3, 7]);
+        assert_eq!(parse_list("3,0-2, 7").unwrap().0, vec![0, 1, 2, 3, 7]);
         assert!(parse_list("4-2").is_err());
         assert_eq!(parse_vec3("30,-45,0").unwrap(), [30.0, -45.0, 0.0]);
         assert!(parse_vec3("1,2").is_err());

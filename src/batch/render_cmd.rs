@@ -77,7 +77,7 @@ fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> 
     scene.camera.scale = args.zoom;
     scene.camera.perspective = args.persp;
     scene.mix = args.mix;
-    if let Some(list) = &args.channels {
+    if let Some(crate::cli::IndexList(list)) = &args.channels {
         if let Some(&bad) = list.iter().find(|&&c| c >= scene.channels.len()) {
             return Err(UsageError(format!(
                 "--channels: there is no channel {bad} (the scene has {})",
@@ -88,7 +88,7 @@ fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> 
     }
     for (i, ch) in scene.channels.iter_mut().enumerate() {
         let s = &mut ch.settings;
-        if let Some(list) = &args.channels {
+        if let Some(crate::cli::IndexList(list)) = &args.channels {
             s.visible = list.contains(&i);
         }
         if let Some(m) = args.mode {
