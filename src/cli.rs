@@ -71,6 +71,22 @@ pub enum Command {
     Doctor(DoctorArgs),
     /// Render to an image file.
     Render(RenderArgs),
+    /// Run benchmarks and write results.json, SVG charts and index.html.
+    Bench(BenchArgs),
+}
+
+/// `bench` options.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Which suite.
+    #[arg(long, value_enum, default_value_t = crate::bench::Suite::All)]
+    pub suite: crate::bench::Suite,
+    /// Small sizes: finishes in under two minutes on 2 cores.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
 }
 
 /// `doctor` options.

@@ -21,6 +21,8 @@
 
 pub mod assets;
 pub mod batch;
+pub mod bench;
+pub mod chart;
 pub mod cli;
 pub mod compute;
 pub mod doctor;

@@ -9,6 +9,8 @@
 #[path = "it/support.rs"]
 mod support;
 
+#[path = "it/bench.rs"]
+mod bench;
 #[path = "it/bridge.rs"]
 mod bridge;
 #[path = "it/cli.rs"]

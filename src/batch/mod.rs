@@ -19,5 +19,30 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match &cli.command {
         Command::Doctor(a) => doctor_cmd::run(&cli, a, &assets),
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
+        Command::Bench(a) => {
+            let backend = cli.gl.resolve(false);
+            let backend = if backend == crate::gpu::GlBackend::Window {
+                crate::gpu::GlBackend::Auto
+            } else {
+                backend
+            };
+            let r = crate::bench::run(a.suite, a.quick, &a.out, backend, &assets)?;
+            println!(
+                "wrote {} and {}",
+                a.out.join("results.json").display(),
+                a.out.join("index.html").display()
+            );
+            if let Some(render) = r["suites"].get("render") {
+                for row in render["channels"].as_array().into_iter().flatten() {
+                    println!(
+                        "  render {:>3} channels: full {:>7.0} ms, first progressive {:>5.0} ms",
+                        row["channels"],
+                        row["full_ms"].as_f64().unwrap_or(0.0),
+                        row["first_progressive_ms"].as_f64().unwrap_or(0.0)
+                    );
+                }
+            }
+            Ok(())
+        }
     }
 }

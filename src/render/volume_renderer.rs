@@ -191,6 +191,8 @@ pub struct FrameStats {
     pub bricks_empty: usize,
     /// Slice polygons drawn in this call (per channel).
     pub slices: usize,
+    /// Fragments shaded in this call: the slice polygons' areas in pixels (one sample each).
+    pub fragments: u64,
     /// Draw units (channels or depth groups) in the frame.
     pub units: usize,
     /// Milliseconds spent in this call (GL finished).
@@ -667,6 +669,27 @@ impl VolumeRenderer {
         let (_, rate0) = self.uniforms(scene, first);
         let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
         let slices = slicing::brick_slices(b, dir, dt);
+        let clip_from_unit = g.proj * scene.camera.view() * scene.camera.model(dims, spacing);
+        let (w, h) = (self.size[0] as f64, self.size[1] as f64);
+        let frags: f64 = slices
+            .iter()
+            .map(|s| {
+                let pts: Vec<(f64, f64)> = s
+                    .vertices
+                    .iter()
+                    .map(|v| {
+                        let c = clip_from_unit * DVec4::new(v.pos[0], v.pos[1], v.pos[2], 1.0);
+                        ((c.x / c.w + 1.0) * 0.5 * w, (c.y / c.w + 1.0) * 0.5 * h)
+                    })
+                    .collect();
+                let n = pts.len();
+                (0..n)
+                    .map(|i| pts[i].0 * pts[(i + 1) % n].1 - pts[(i + 1) % n].0 * pts[i].1)
+                    .sum::<f64>()
+                    .abs()
+                    * 0.5
+            })
+            .sum();
         // One vertex buffer for the brick: every slice fan-triangulated, ranges remembered.
         let mut verts: Vec<f32> = Vec::new();
         let mut ranges = Vec::with_capacity(slices.len());
@@ -691,6 +714,7 @@ impl VolumeRenderer {
             self.slice_vao
                 .draw(glow::TRIANGLES, 0, (verts.len() / 6) as i32);
             stats.slices += slices.len();
+            stats.fragments += frags as u64;
         } else {
             // Depth mode: each slice of this brick, for each channel in turn (§2.13).
             for &(start, count) in &ranges {
@@ -701,6 +725,7 @@ impl VolumeRenderer {
                     stats.slices += 1;
                 }
             }
+            stats.fragments += frags as u64 * draws.len() as u64;
         }
         stats.bricks_drawn += 1;
         Ok(())
