@@ -52,6 +52,10 @@ impl TexFormat {
     }
 }
 
+/// Texture unit used for uploads, read-backs and parameter changes, so that they never disturb
+/// the textures bound for drawing on units 0..14.
+const SCRATCH_UNIT: u32 = 15;
+
 fn check_len(what: &str, got: usize, want: usize) -> Result<(), GpuError> {
     if got < want {
         return Err(GpuError::Resource(format!(
@@ -101,6 +105,7 @@ impl Texture3d {
         // SAFETY: sizes checked above; data (if any) holds the whole texture.
         let handle = unsafe {
             let handle = gl.create_texture().map_err(GpuError::Resource)?;
+            gl.active_texture(glow::TEXTURE0 + SCRATCH_UNIT);
             gl.bind_texture(glow::TEXTURE_3D, Some(handle));
             gl.tex_parameter_i32(glow::TEXTURE_3D, glow::TEXTURE_MIN_FILTER, filter as i32);
             gl.tex_parameter_i32(glow::TEXTURE_3D, glow::TEXTURE_MAG_FILTER, filter as i32);
@@ -176,6 +181,7 @@ impl Texture3d {
         let (_, fmt, ty) = self.format.gl();
         // SAFETY: the bytes from `start` to `end` cover every texel GL reads with these strides.
         unsafe {
+            self.gl.active_texture(glow::TEXTURE0 + SCRATCH_UNIT);
             self.gl.bind_texture(glow::TEXTURE_3D, Some(self.handle));
             self.gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
             self.gl
@@ -209,6 +215,7 @@ impl Texture3d {
         let (_, fmt, ty) = self.format.gl();
         // SAFETY: `out` holds the whole level 0 image.
         unsafe {
+            self.gl.active_texture(glow::TEXTURE0 + SCRATCH_UNIT);
             self.gl.bind_texture(glow::TEXTURE_3D, Some(self.handle));
             self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
             self.gl.get_tex_image(
@@ -230,6 +237,25 @@ impl Texture3d {
         unsafe {
             self.gl.active_texture(glow::TEXTURE0 + unit);
             self.gl.bind_texture(glow::TEXTURE_3D, Some(self.handle));
+        }
+    }
+
+    /// Switches between nearest (`true`) and linear filtering.
+    pub fn set_nearest(&self, nearest: bool) {
+        let f = if nearest || self.format.is_integer() {
+            glow::NEAREST
+        } else {
+            glow::LINEAR
+        } as i32;
+        // SAFETY: plain state calls on our own texture.
+        unsafe {
+            self.gl.active_texture(glow::TEXTURE0 + SCRATCH_UNIT);
+            self.gl.bind_texture(glow::TEXTURE_3D, Some(self.handle));
+            self.gl
+                .tex_parameter_i32(glow::TEXTURE_3D, glow::TEXTURE_MIN_FILTER, f);
+            self.gl
+                .tex_parameter_i32(glow::TEXTURE_3D, glow::TEXTURE_MAG_FILTER, f);
+            self.gl.bind_texture(glow::TEXTURE_3D, None);
         }
     }
 
@@ -285,6 +311,7 @@ impl Texture2d {
         // SAFETY: size checked; data (if any) holds the whole image.
         let handle = unsafe {
             let handle = gl.create_texture().map_err(GpuError::Resource)?;
+            gl.active_texture(glow::TEXTURE0 + SCRATCH_UNIT);
             gl.bind_texture(glow::TEXTURE_2D, Some(handle));
             gl.tex_parameter_i32(
                 glow::TEXTURE_2D,
@@ -400,6 +427,7 @@ impl Framebuffer {
         let fb = Self::new_rgba32f(gl, w, h, what)?;
         // SAFETY: plain state calls on our own texture.
         unsafe {
+            gl.active_texture(glow::TEXTURE0 + SCRATCH_UNIT);
             gl.bind_texture(glow::TEXTURE_2D, Some(fb.color.handle));
             gl.tex_parameter_i32(
                 glow::TEXTURE_2D,

@@ -32,6 +32,7 @@ pub struct PoolStats {
 /// Brick textures resident on the GPU.
 pub struct TexturePool {
     entries: HashMap<BrickKey, Entry>,
+    masks: HashMap<BrickKey, (Texture3d, u64)>,
     budget_bytes: u64,
     used_bytes: u64,
     staging: Vec<u8>,
@@ -54,6 +55,7 @@ impl TexturePool {
     pub fn new(budget_mb: f64) -> Self {
         Self {
             entries: HashMap::new(),
+            masks: HashMap::new(),
             budget_bytes: (budget_mb.max(1.0 / 1024.0) * 1024.0 * 1024.0) as u64,
             used_bytes: 0,
             staging: Vec::new(),
@@ -81,16 +83,68 @@ impl TexturePool {
         self.entries.keys().any(|k| k.0 == c)
     }
 
-    /// Drops every brick of channel `c`.
+    /// Drops every brick (data and mask) of channel `c`.
     pub fn evict_channel(&mut self, c: usize) {
         let keys: Vec<BrickKey> = self.entries.keys().filter(|k| k.0 == c).copied().collect();
         for k in keys {
             self.remove(k);
         }
+        self.masks.retain(|k, _| k.0 != c);
+    }
+
+    /// Bytes of mask textures resident.
+    pub fn mask_bytes(&self) -> u64 {
+        self.masks.values().map(|(t, _)| t.byte_size() as u64).sum()
+    }
+
+    /// The mask texture of a brick, brought up to date with `mask` by its dirty boxes: only the
+    /// part of the brick that changed since the texture's revision is uploaded.
+    pub fn mask_texture(
+        &mut self,
+        gpu: &GpuContext,
+        key: BrickKey,
+        brick: &Brick,
+        mask: &crate::scene::ChannelMask,
+    ) -> Result<&Texture3d, GpuError> {
+        let m = &mask.mask;
+        let bv = brick.voxels;
+        let have = match self.masks.get(&key) {
+            Some((_, rev)) => *rev,
+            None => {
+                let tex = Texture3d::new(gpu.gl(), bv.size, TexFormat::R8, None)?;
+                tex.set_nearest(true);
+                self.masks.insert(key, (tex, 0));
+                0
+            }
+        };
+        let dirty = if have == 0 {
+            Some(crate::volume::VoxelBox::whole(m.dims))
+        } else {
+            mask.dirty_since(have)
+        };
+        let entry = self
+            .masks
+            .get_mut(&key)
+            .ok_or_else(|| GpuError::Resource("mask brick vanished".into()))?;
+        if let Some(d) = dirty {
+            // The part of the brick inside the dirty box.
+            let lo: [u32; 3] = std::array::from_fn(|a| d.offset[a].max(bv.offset[a]));
+            let hi: [u32; 3] =
+                std::array::from_fn(|a| (d.offset[a] + d.size[a]).min(bv.offset[a] + bv.size[a]));
+            if (0..3).all(|a| lo[a] < hi[a]) {
+                let size: [u32; 3] = std::array::from_fn(|a| hi[a] - lo[a]);
+                let tex_off: [u32; 3] = std::array::from_fn(|a| lo[a] - bv.offset[a]);
+                entry.0.upload_box(tex_off, size, &m.data, m.dims, lo)?;
+                self.stats.uploaded_bytes += size.iter().map(|&v| v as u64).product::<u64>();
+            }
+            entry.1 = mask.revision;
+        }
+        Ok(&entry.0)
     }
 
     /// Drops everything.
     pub fn clear(&mut self) {
+        self.masks.clear();
         let keys: Vec<BrickKey> = self.entries.keys().copied().collect();
         for k in keys {
             self.remove(k);

@@ -6,7 +6,7 @@
 //! counts when it lies inside the brick's geometry box — exactly the fragments GL rasterises for
 //! the slice polygon, up to edge ties. Texture reads are trilinear with clamp-to-edge, as GL's
 //! LINEAR filter on the brick texture. Not covered (the tests avoid them): gradients (shading,
-//! boundary, gradient colormaps), fog, masks.
+//! boundary, gradient colormaps), fog.
 
 use super::slicing;
 use super::transfer::{self, VolumeUniforms};
@@ -81,6 +81,7 @@ fn brick_values(scene: &Scene, c: usize, b: &Brick) -> Vec<f64> {
 
 struct ChannelPrep {
     u: VolumeUniforms,
+    mask: Option<std::sync::Arc<crate::volume::Mask>>,
     mip: bool,
     bricks: Vec<Brick>,
     values: Vec<Vec<f64>>,
@@ -108,6 +109,11 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
     let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
     ChannelPrep {
         u,
+        mask: scene
+            .masks
+            .get(&c)
+            .map(|m| m.mask.clone())
+            .filter(|m| m.dims == dims),
         mip: ch.settings.render_mode == RenderMode::Mip,
         bricks,
         values,
@@ -192,7 +198,18 @@ fn render_unit(
                             continue;
                         }
                         let x = sample(&cp.values[bi], b.voxels.size, tc);
-                        let f = transfer::fragment(x, 0.0, false, [p.x, p.y, p.z], u);
+                        // Masks are sampled NEAREST: the voxel whose cell holds the point.
+                        let masked = cp.mask.as_ref().is_some_and(|m| {
+                            let v: [usize; 3] = std::array::from_fn(|a| {
+                                let t = (tc[a] * b.voxels.size[a] as f64)
+                                    .floor()
+                                    .clamp(0.0, (b.voxels.size[a] - 1) as f64);
+                                b.voxels.offset[a] as usize + t as usize
+                            });
+                            m.data[(v[2] * m.dims[1] as usize + v[1]) * m.dims[0] as usize + v[0]]
+                                > 0
+                        });
+                        let f = transfer::fragment(x, 0.0, masked, [p.x, p.y, p.z], u);
                         if mip {
                             for i in 0..4 {
                                 acc[i] = acc[i].max(f[i]);

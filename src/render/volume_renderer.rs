@@ -490,7 +490,8 @@ impl VolumeRenderer {
         u: &VolumeUniforms,
     ) -> bool {
         let zero = transfer::fragment(0.0, 0.0, false, [0.5; 3], u);
-        if zero.iter().any(|&v| v != 0.0) {
+        let zero_masked = transfer::fragment(0.0, 0.0, true, [0.5; 3], u);
+        if zero.iter().chain(zero_masked.iter()).any(|&v| v != 0.0) {
             return false;
         }
         if let Some(&e) = self.empty.get(&(c, b.index)) {
@@ -516,7 +517,7 @@ impl VolumeRenderer {
             shading: s.shading,
             fog: scene.fog.enabled,
             clip: s.clip != [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
-            mask: false,
+            mask: scene.masks.contains_key(&c),
             solid: u.solid,
             main_colormap: u.main_colormap,
             mask_colormap: u.mask_colormap,
@@ -629,6 +630,11 @@ impl VolumeRenderer {
         program.set_mat4("matrix2", &f32s(m2));
         let src = scene.channels[c].source.clone();
         self.pool.get(gpu, (c, b.index), b, src.as_ref())?.bind(0);
+        if let Some(m) = scene.masks.get(&c) {
+            if m.mask.dims == src.dims() {
+                self.pool.mask_texture(gpu, (c, b.index), b, m)?.bind(2);
+            }
+        }
         Ok(())
     }
 

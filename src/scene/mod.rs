@@ -7,7 +7,8 @@ pub mod settings;
 pub use camera::Camera;
 pub use settings::{ChannelSettings, ColorMode, MixMode, RenderMode, ToneMap};
 
-use crate::volume::{SampleType, VoxelBox};
+use crate::volume::{Mask, SampleType, VoxelBox};
+use std::collections::HashMap;
 use std::sync::Arc;
 
 /// Where a channel's voxels come from. The renderer asks for one brick box at a time, so a
@@ -93,6 +94,59 @@ impl VoxelSource for crate::volume::demo::DemoChannelSource {
     }
 }
 
+/// A channel's selection mask as the view shows it, with the boxes changed by each edit so the
+/// renderer can push only those to the GPU (the mask itself lives here, on the host).
+#[derive(Clone, Debug)]
+pub struct ChannelMask {
+    /// The mask (same dims as the channel).
+    pub mask: Arc<Mask>,
+    /// Bumped by every edit.
+    pub revision: u64,
+    /// (revision, box changed by it), oldest first; older entries may be dropped, in which case
+    /// the renderer uploads the whole mask.
+    pub changes: Vec<(u64, VoxelBox)>,
+}
+
+impl ChannelMask {
+    /// A freshly loaded mask (revision 1, everything changed).
+    pub fn new(mask: Mask) -> Self {
+        let whole = VoxelBox::whole(mask.dims);
+        Self {
+            mask: Arc::new(mask),
+            revision: 1,
+            changes: vec![(1, whole)],
+        }
+    }
+
+    /// Replaces the mask after an edit that touched `dirty`.
+    pub fn update(&mut self, mask: Arc<Mask>, dirty: VoxelBox) {
+        self.revision += 1;
+        self.mask = mask;
+        self.changes.push((self.revision, dirty));
+        if self.changes.len() > 64 {
+            self.changes.remove(0);
+        }
+    }
+
+    /// The box to upload to bring a copy at `have` up to date: `None` = nothing changed,
+    /// `Some(whole)` when the history no longer reaches back that far.
+    pub fn dirty_since(&self, have: u64) -> Option<VoxelBox> {
+        if have >= self.revision {
+            return None;
+        }
+        let oldest = self.changes.first().map(|c| c.0).unwrap_or(u64::MAX);
+        if have + 1 < oldest {
+            return Some(VoxelBox::whole(self.mask.dims));
+        }
+        Some(
+            self.changes
+                .iter()
+                .filter(|c| c.0 > have)
+                .fold(VoxelBox::default(), |acc, c| acc.union(&c.1)),
+        )
+    }
+}
+
 /// One channel of the scene.
 #[derive(Clone)]
 pub struct SceneChannel {
@@ -102,6 +156,33 @@ pub struct SceneChannel {
     pub source: Arc<dyn VoxelSource>,
     /// How it is drawn.
     pub settings: ChannelSettings,
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod mask_tests {
+    use super::*;
+
+    #[test]
+    fn dirty_boxes_accumulate_and_expire() {
+        let mut m = ChannelMask::new(Mask::empty([10, 10, 10]));
+        assert_eq!(m.dirty_since(0), Some(VoxelBox::whole([10, 10, 10])));
+        assert_eq!(m.dirty_since(1), None);
+        let a = VoxelBox::new([1, 1, 1], [2, 2, 2]);
+        let b = VoxelBox::new([5, 5, 5], [1, 1, 1]);
+        m.update(m.mask.clone(), a);
+        m.update(m.mask.clone(), b);
+        assert_eq!(m.dirty_since(2), Some(b));
+        assert_eq!(m.dirty_since(1), Some(a.union(&b)));
+        for _ in 0..100 {
+            m.update(m.mask.clone(), b);
+        }
+        assert_eq!(
+            m.dirty_since(2),
+            Some(VoxelBox::whole([10, 10, 10])),
+            "history expired"
+        );
+    }
 }
 
 impl std::fmt::Debug for SceneChannel {
@@ -165,6 +246,8 @@ pub struct Scene {
     pub tone: ToneMap,
     /// Depth attenuation.
     pub fog: Fog,
+    /// Selection masks by channel index (shown with the channel's mask colour mode).
+    pub masks: HashMap<usize, ChannelMask>,
 }
 
 impl Scene {
@@ -207,6 +290,7 @@ impl Scene {
             camera,
             tone: ToneMap::default(),
             fog: Fog::default(),
+            masks: HashMap::new(),
         }
     }
 }

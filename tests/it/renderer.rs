@@ -338,3 +338,82 @@ fn empty_bricks_are_skipped_unless_zero_is_visible() {
         "inverted: zero voxels are bright, nothing may be skipped"
     );
 }
+
+fn ball_mask(dims: [u32; 3], c: [f64; 3], r: f64) -> fluorender::volume::Mask {
+    let mut m = fluorender::volume::Mask::empty(dims);
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let d = ((x as f64 + 0.5 - c[0]).powi(2)
+                    + (y as f64 + 0.5 - c[1]).powi(2)
+                    + (z as f64 + 0.5 - c[2]).powi(2))
+                .sqrt();
+                if d < r {
+                    m.data[((z * dims[1] + y) * dims[0] + x) as usize] = 255;
+                }
+            }
+        }
+    }
+    m
+}
+
+#[test]
+fn masks_show_in_the_mask_colour_and_update_by_dirty_box() {
+    use fluorender::scene::ChannelMask;
+    use fluorender::volume::VoxelBox;
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let mut s = two_channel_scene();
+    s.channels[0].settings.mask_color = Some([0.0, 0.3, 1.0]);
+    s.masks.insert(
+        0,
+        ChannelMask::new(ball_mask([32, 28, 20], [12.0, 12.0, 9.0], 4.0)),
+    );
+    // Against the reference (masks sampled nearest in both).
+    let gl = gl_render(&gpu, &s, settings(8));
+    let cpu = reference::render(&s, &settings(8), W, H);
+    let (max, mean) = diff(&gl, &cpu);
+    assert!(max < 0.05 && mean < 5e-4, "masked: max {max} mean {mean}");
+    // The selection is visibly blue where the red channel was.
+    let unmasked = {
+        let mut s2 = s.clone();
+        s2.masks.clear();
+        gl_render(&gpu, &s2, settings(8))
+    };
+    let blue_gain: f32 = gl
+        .chunks_exact(4)
+        .zip(unmasked.chunks_exact(4))
+        .map(|(a, b)| a[2] - b[2])
+        .sum();
+    assert!(blue_gain > 1.0, "mask colour not shown ({blue_gain})");
+
+    // An edit in a small box: the renderer pushes only that box and ends with the same image as
+    // a renderer that uploads the new mask from scratch.
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    r.render(&gpu, &s).unwrap();
+    let before = r.pool.stats.uploaded_bytes;
+    let mut m2 = (*s.masks[&0].mask).clone();
+    let edit = VoxelBox::new([18, 14, 8], [6, 5, 4]);
+    for z in 8..12 {
+        for y in 14..19 {
+            for x in 18..24 {
+                m2.data[(z * 28 + y) * 32 + x] = 255;
+            }
+        }
+    }
+    s.masks.get_mut(&0).unwrap().update(Arc::new(m2), edit);
+    r.render(&gpu, &s).unwrap();
+    let pushed = r.pool.stats.uploaded_bytes - before;
+    assert!(
+        pushed > 0 && pushed < 2 * edit.voxel_count() as u64 + 8 * 8 * 8 * 8,
+        "pushed {pushed} bytes for a {}-voxel edit",
+        edit.voxel_count()
+    );
+    let fresh = gl_render(&gpu, &s, settings(8));
+    assert_eq!(
+        r.base().read_rgba_f32(),
+        fresh,
+        "dirty-box update differs from a fresh upload"
+    );
+}
