@@ -15,6 +15,8 @@ mod bench;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/golden.rs"]
+mod golden;
 #[path = "it/kernels.rs"]
 mod kernels;
 #[path = "it/render_target.rs"]
