@@ -167,6 +167,8 @@ pub struct RendererSettings {
     pub interactive: bool,
     /// Rendering for capture (image file, movie): sample rate × 2.
     pub capture: bool,
+    /// Time budget of one interactive frame (`up_time`, ms): sizes the interactive brick quota.
+    pub up_time_ms: f64,
 }
 
 impl Default for RendererSettings {
@@ -176,6 +178,35 @@ impl Default for RendererSettings {
             gpu_memory_mb: 2048.0,
             interactive: false,
             capture: false,
+            up_time_ms: 100.0,
+        }
+    }
+}
+
+/// FluoRender's interactive brick quota (`get_est_bricks`, `BrickQueue(5)`): the number of
+/// bricks an interactive frame may draw, the mean of the last five estimates, each
+/// `max(1, quota · up_time / consumed)` of the frame before; the first frame draws everything.
+#[derive(Clone, Debug, Default)]
+pub struct BrickQuota {
+    last: std::collections::VecDeque<f64>,
+}
+
+impl BrickQuota {
+    /// The quota for the next frame of a scene with `total` bricks.
+    pub fn estimate(&self, total: usize) -> usize {
+        if self.last.is_empty() {
+            return total.max(1);
+        }
+        let mean = self.last.iter().sum::<f64>() / self.last.len() as f64;
+        (mean.round() as usize).clamp(1, total.max(1))
+    }
+
+    /// Records that `quota` bricks took `consumed_ms` against an `up_time_ms` budget.
+    pub fn record(&mut self, quota: usize, consumed_ms: f64, up_time_ms: f64) {
+        let adj = (quota as f64 * up_time_ms / consumed_ms.max(1e-3)).max(1.0);
+        self.last.push_back(adj);
+        if self.last.len() > 5 {
+            self.last.pop_front();
         }
     }
 }
@@ -250,6 +281,8 @@ pub struct VolumeRenderer {
     pub settings: RendererSettings,
     size: [u32; 2],
     progress: Option<Progress>,
+    /// Interactive quota history.
+    pub quota: BrickQuota,
 }
 
 fn f32s(m: DMat4) -> [f32; 16] {
@@ -292,6 +325,7 @@ impl VolumeRenderer {
             settings,
             size: [w, h],
             progress: None,
+            quota: BrickQuota::default(),
         })
     }
 
@@ -382,7 +416,18 @@ impl VolumeRenderer {
                 if !p.started {
                     self.chan.bind();
                     gpu.clear_color([0.0; 4]);
-                    p.order = self.unit_order(scene, &unit);
+                    let quota = if self.settings.interactive {
+                        let total = self.layout_len(scene, &unit) * p.units.len();
+                        Some(
+                            self.quota
+                                .estimate(total)
+                                .div_ceil(p.units.len().max(1))
+                                .max(1),
+                        )
+                    } else {
+                        None
+                    };
+                    p.order = self.unit_order(scene, &unit, quota);
                     p.cursor = 0;
                     p.started = true;
                 }
@@ -418,6 +463,11 @@ impl VolumeRenderer {
         stats.done = p.unit >= p.units.len();
         self.progress = Some(p);
         result?;
+        if self.settings.interactive && stats.done {
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            self.quota
+                .record(stats.bricks_drawn.max(1), ms, self.settings.up_time_ms);
+        }
         self.compose_base(gpu, scene);
         gpu.finish();
         stats.ms = start.elapsed().as_secs_f64() * 1e3;
@@ -435,6 +485,14 @@ impl VolumeRenderer {
         self.quad.draw(glow::TRIANGLES, 0, 3);
     }
 
+    fn layout_len(&mut self, scene: &Scene, unit: &Unit) -> usize {
+        let c = match &unit.kind {
+            UnitKind::Single(c) => *c,
+            UnitKind::Depth(cs) => cs[0],
+        };
+        self.layout(scene.channels[c].source.dims()).len()
+    }
+
     fn layout(&mut self, dims: [u32; 3]) -> Rc<Vec<Brick>> {
         let key = (dims, self.settings.brick_size);
         self.layouts
@@ -443,8 +501,9 @@ impl VolumeRenderer {
             .clone()
     }
 
-    /// The unit's brick order (back to front) from its first channel's layout.
-    fn unit_order(&mut self, scene: &Scene, unit: &Unit) -> Vec<usize> {
+    /// The unit's brick order (back to front) from its first channel's layout; while
+    /// interactive, only the `quota` bricks nearest the point under the screen centre.
+    fn unit_order(&mut self, scene: &Scene, unit: &Unit, quota: Option<usize>) -> Vec<usize> {
         let c = match &unit.kind {
             UnitKind::Single(c) => *c,
             UnitKind::Depth(cs) => cs[0],
@@ -460,7 +519,42 @@ impl VolumeRenderer {
         } else {
             None
         };
-        slicing::sort_bricks_back_to_front(&bricks, dir, eye)
+        let order = slicing::sort_bricks_back_to_front(&bricks, dir, eye);
+        let Some(q) = quota else { return order };
+        if q >= order.len() {
+            return order;
+        }
+        let centre = self.quota_centre(scene, dims, spacing);
+        let mut near: Vec<(usize, f64)> = order
+            .iter()
+            .map(|&i| {
+                let b = &bricks[i];
+                let d: f64 = (0..3)
+                    .map(|a| (0.5 * (b.bbox.min[a] + b.bbox.max[a]) - centre[a]).powi(2))
+                    .sum();
+                (i, d)
+            })
+            .collect();
+        near.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        let keep: std::collections::HashSet<usize> = near.iter().take(q).map(|n| n.0).collect();
+        // Still drawn back to front among themselves.
+        order.into_iter().filter(|i| keep.contains(i)).collect()
+    }
+
+    /// FluoRender's `quota_center`: the point (unit coordinates) of the ray through the screen
+    /// centre closest to the volume centre.
+    fn quota_centre(&self, scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> [f64; 3] {
+        let aspect = self.size[0] as f64 / self.size[1] as f64;
+        let inv = scene.camera.clip_from_unit(dims, spacing, aspect).inverse();
+        let un = |z: f64| {
+            let p = inv * DVec4::new(0.0, 0.0, z, 1.0);
+            DVec3::new(p.x, p.y, p.z) / p.w
+        };
+        let (o, e) = (un(-1.0), un(1.0));
+        let d = (e - o).normalize();
+        let c = DVec3::splat(0.5);
+        let p = o + d * (c - o).dot(d);
+        [p.x, p.y, p.z]
     }
 
     fn program_for(

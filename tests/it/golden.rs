@@ -37,7 +37,9 @@ fn canonical(name: &str) -> Scene {
 }
 
 fn check(name: &str) {
-    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else { return };
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
     let scene = canonical(name);
     let settings = RendererSettings {
         brick_size: 64,
@@ -70,7 +72,13 @@ fn check(name: &str) {
     if !ok {
         let dir = scratch(&format!("golden_{name}"));
         image_out::write_png(&dir.join(format!("{name}-actual.png")), &actual, SIZE, SIZE).unwrap();
-        image_out::write_png(&dir.join(format!("{name}-difference.png")), &diff, SIZE, SIZE).unwrap();
+        image_out::write_png(
+            &dir.join(format!("{name}-difference.png")),
+            &diff,
+            SIZE,
+            SIZE,
+        )
+        .unwrap();
         panic!(
             "{name}: differs from tests/golden (max {worst}, {over1} pixels > 1); actual and difference in {}",
             dir.display()

@@ -417,3 +417,37 @@ fn masks_show_in_the_mask_colour_and_update_by_dirty_box() {
         "dirty-box update differs from a fresh upload"
     );
 }
+
+#[test]
+fn interactive_frames_draw_a_quota_nearest_the_screen_centre() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let s = Scene::new(vec![channel(
+        "a",
+        blob_volume([16.0, 14.0, 10.0], 8.0),
+        [1.0; 3],
+    )]);
+    let interactive = RendererSettings {
+        interactive: true,
+        up_time_ms: 1e-3,
+        ..settings(8)
+    };
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, interactive).unwrap();
+    let first = r.render(&gpu, &s).unwrap();
+    // FluoRender: the first interactive frame draws every brick.
+    assert!(first.bricks_drawn + first.bricks_empty > 10, "{first:?}");
+    // That frame blew a 1 µs budget: the quota collapses to one brick, the one at the centre.
+    let second = r.render(&gpu, &s).unwrap();
+    assert!(second.done);
+    assert_eq!(second.bricks_drawn + second.bricks_empty, 1, "{second:?}");
+    let img = r.base().read_rgba_f32();
+    let centre = ((H / 2 * W + W / 2) * 4) as usize;
+    let corner_lit = img
+        .chunks_exact(4)
+        .take(W as usize * 4)
+        .filter(|p| p[0] > 0.01)
+        .count();
+    assert!(img[centre] > 0.01, "the centre brick was not drawn");
+    assert_eq!(corner_lit, 0, "bricks far from the centre were drawn");
+}
