@@ -5,8 +5,8 @@
 //! A pixel's ray (through its centre) meets each slice plane of a brick in one point; the point
 //! counts when it lies inside the brick's geometry box — exactly the fragments GL rasterises for
 //! the slice polygon, up to edge ties. Texture reads are trilinear with clamp-to-edge, as GL's
-//! LINEAR filter on the brick texture. Not covered (the tests avoid them): gradients (shading,
-//! boundary, gradient colormaps), fog.
+//! LINEAR filter on the brick texture. Gradients (shading, boundary, gradient colormaps),
+//! shading and fog follow the shader too.
 
 use super::slicing;
 use super::transfer::{self, VolumeUniforms};
@@ -81,6 +81,11 @@ fn brick_values(scene: &Scene, c: usize, b: &Brick) -> Vec<f64> {
 
 struct ChannelPrep {
     u: VolumeUniforms,
+    gradient: bool,
+    shading: Option<([f64; 3], f64, f64)>,
+    fog: Option<(f64, f64, f64)>,
+    eye_from_unit: DMat4,
+    spacing: [f64; 3],
     mask: Option<std::sync::Arc<crate::volume::Mask>>,
     mip: bool,
     bricks: Vec<Brick>,
@@ -107,7 +112,19 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
     );
     let bricks = brick::bricks(dims, settings.brick_size);
     let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
+    let s = &ch.settings;
+    let (_, light) = view_dirs(scene, dims, src.spacing());
+    let (fs, fe) = super::volume_renderer::fog_range(scene, dims, src.spacing());
     ChannelPrep {
+        gradient: s.shading || s.boundary[0] > 0.0 || (s.colormap_proj == 8 && u.main_colormap),
+        shading: s.shading.then_some((
+            [light.x, light.y, light.z],
+            s.shading_params[0],
+            s.shading_params[1],
+        )),
+        fog: scene.fog.enabled.then_some((scene.fog.intensity, fs, fe)),
+        eye_from_unit: scene.camera.view() * scene.camera.model(dims, src.spacing()),
+        spacing: src.spacing(),
         u,
         mask: scene
             .masks
@@ -209,7 +226,32 @@ fn render_unit(
                             m.data[(v[2] * m.dims[1] as usize + v[1]) * m.dims[0] as usize + v[0]]
                                 > 0
                         });
-                        let f = transfer::fragment(x, 0.0, masked, [p.x, p.y, p.z], u);
+                        let mut ctx = transfer::SampleContext::default();
+                        let mut g = 0.0;
+                        if cp.gradient {
+                            let n = b.voxels.size;
+                            let at = |d: [f64; 3]| {
+                                let t: [f64; 3] =
+                                    std::array::from_fn(|a| (tc[a] + d[a]).clamp(0.0, 1.0));
+                                sample(&cp.values[bi], n, t)
+                            };
+                            let step: [f64; 3] = std::array::from_fn(|a| 1.0 / n[a] as f64);
+                            let grad: [f64; 3] = std::array::from_fn(|a| {
+                                let mut e = [0.0; 3];
+                                e[a] = step[a];
+                                let mut m = [0.0; 3];
+                                m[a] = -step[a];
+                                0.5 * (at(e) - at(m)) / cp.spacing[a]
+                            });
+                            g = transfer::gradient_magnitude(grad, u);
+                            ctx.grad = grad;
+                        }
+                        ctx.shading = cp.shading;
+                        if let Some((i, fs, fe)) = cp.fog {
+                            let e = cp.eye_from_unit * DVec4::new(p.x, p.y, p.z, 1.0);
+                            ctx.fog = Some((i, fs, fe, (e.z / e.w).abs()));
+                        }
+                        let f = transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx);
                         if mip {
                             for i in 0..4 {
                                 acc[i] = acc[i].max(f[i]);

@@ -198,9 +198,96 @@ pub fn colormap(id: u32, cm: f64, w: f64, main: [f64; 3], alt: [f64; 3]) -> [f64
     c.map(|v| v.clamp(0.0, 1.0))
 }
 
+/// What the shader's optional stages need beyond the sample value.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SampleContext {
+    /// Gradient (texture-space central difference / spacing), when computed.
+    pub grad: [f64; 3],
+    /// Shading: (light = view direction in object space, strength, shine), when on.
+    pub shading: Option<([f64; 3], f64, f64)>,
+    /// Fog: (intensity, start, end, |eye z| of the sample), when on; fades to black.
+    pub fog: Option<(f64, f64, f64, f64)>,
+}
+
+/// The gradient magnitude term of §2.7 from a gradient: `0.5·(s<0 ? 1+|g|s : |g|s)`.
+pub fn gradient_magnitude(grad: [f64; 3], u: &VolumeUniforms) -> f64 {
+    let g = (grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]).sqrt();
+    let s = u.loc2[0];
+    0.5 * if s < 0.0 { 1.0 + g * s } else { g * s }
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+fn normalize(v: [f64; 3]) -> [f64; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if l > 0.0 {
+        v.map(|c| c / l)
+    } else {
+        [0.0; 3]
+    }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// FluoRender 2.34's shading factor (§2.7, `VOL_BODY_SHADING`) for gradient `grad`, gradient
+/// magnitude term `g`, light (view) direction `eye`, shadow direction `sd`.
+pub fn shading_factor(
+    grad: [f64; 3],
+    g: f64,
+    eye: [f64; 3],
+    sd: [f64; 2],
+    strength: f64,
+    shine: f64,
+) -> f64 {
+    let n = normalize(grad);
+    let side = normalize(cross(eye, [0.0, 1.0, 0.0]));
+    let up2 = normalize(cross(side, eye));
+    let comb = |k: f64, sign: f64| -> [f64; 3] {
+        std::array::from_fn(|i| {
+            eye[i] + sign * side[i] * sd[0] + sign * up2[i] * sd[1] + k * eye[i]
+        })
+    };
+    let l_dir = normalize(comb(0.2, 1.0));
+    let lam = dot(n, l_dir).max(0.0);
+    let shade = 0.5 * (1.0 - smoothstep(0.0, 0.5, lam)) + 0.7 * smoothstep(0.3, 1.0, lam) + 0.3;
+    let diffuse = shade + smoothstep(0.0, 0.1, g);
+    let l_high = normalize(comb(5.0, -1.0));
+    let h = normalize(std::array::from_fn(|i| l_high[i] + eye[i]));
+    let key = 6.0 * smoothstep(0.9, 1.0, dot(h, n).abs()).powf(10.0 + (100.0 - 10.0) * shine);
+    let l_diff = normalize(comb(3.0, 1.0));
+    let h2 = normalize(std::array::from_fn(|i| l_diff[i] + eye[i]));
+    let dh = 3.0 * dot(h2, n).abs().powf(1.0 + (10.0 - 1.0) * shine);
+    1.0 + ((diffuse + key + dh) * 0.5 - 1.0) * strength
+}
+
 /// The premultiplied colour one slice fragment contributes before blending (the shader's
 /// `frag_color`), without shading and fog. `unit_pos` is the sample's unit volume position.
 pub fn fragment(x: f64, g: f64, masked: bool, unit_pos: [f64; 3], u: &VolumeUniforms) -> [f64; 4] {
+    fragment_with(x, g, masked, unit_pos, u, &SampleContext::default())
+}
+
+/// [`fragment`] with the optional shading and fog stages of `ctx`.
+pub fn fragment_with(
+    x: f64,
+    g: f64,
+    masked: bool,
+    unit_pos: [f64; 3],
+    u: &VolumeUniforms,
+    ctx: &SampleContext,
+) -> [f64; 4] {
     let (tf, alpha) = transfer(x, g, u);
     let mut color = if masked { u.loc16 } else { u.loc9 };
     let use_cmap = (u.main_colormap && !masked) || (u.mask_colormap && masked);
@@ -215,23 +302,40 @@ pub fn fragment(x: f64, g: f64, masked: bool, unit_pos: [f64; 3], u: &VolumeUnif
         let cm = ((val - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
         color = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
     }
-    if u.solid {
+    let (mut c, tfp) = if u.solid {
         let tfp = u.loc18[2] * tf;
-        return if alpha > 0.0 {
-            [color[0] * tfp, color[1] * tfp, color[2] * tfp, 1.0]
-        } else {
-            [0.0, 0.0, 0.0, 1.0]
-        };
+        (
+            if alpha > 0.0 {
+                [color[0] * tfp, color[1] * tfp, color[2] * tfp, 1.0]
+            } else {
+                [0.0, 0.0, 0.0, 1.0]
+            },
+            tfp,
+        )
+    } else {
+        let pa = 1.0 - (1.0 - alpha).powf(u.opacity_exponent);
+        let tfp = u.loc18[2] * pa * if u.loc18[1] > 1.1 { 1.0 } else { tf };
+        ([color[0] * tfp, color[1] * tfp, color[2] * tfp, pa], tfp)
+    };
+    if let Some((eye, strength, shine)) = ctx.shading {
+        let f = shading_factor(ctx.grad, g, eye, [u.loc1[2], u.loc1[3]], strength, shine);
+        for v in c.iter_mut().take(3) {
+            *v *= f;
+        }
     }
-    let pa = 1.0 - (1.0 - alpha).powf(u.opacity_exponent);
-    let tfp = u.loc18[2] * pa * if u.loc18[1] > 1.1 { 1.0 } else { tf };
+    if let Some((intensity, start, end, z)) = ctx.fog {
+        let f = ((start - z) / (start - end)).clamp(0.0, 1.0);
+        // Fog colour black: mix(c, 0·tf', f·I).
+        for v in c.iter_mut().take(3) {
+            *v *= 1.0 - f * intensity;
+        }
+        let _ = tfp;
+    }
+    if u.solid {
+        return c;
+    }
     let a = u.loc18[0];
-    [
-        color[0] * tfp * a,
-        color[1] * tfp * a,
-        color[2] * tfp * a,
-        pa * a,
-    ]
+    c.map(|v| v * a)
 }
 
 #[cfg(test)]

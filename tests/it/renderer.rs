@@ -451,3 +451,17 @@ fn interactive_frames_draw_a_quota_nearest_the_screen_centre() {
     assert!(img[centre] > 0.01, "the centre brick was not drawn");
     assert_eq!(corner_lit, 0, "bricks far from the centre were drawn");
 }
+
+#[test]
+fn shading_fog_and_boundary_match_reference() {
+    let mut s = two_channel_scene();
+    s.camera.obj_rot = [15.0, 25.0, 0.0];
+    s.channels[0].settings.shading = true;
+    s.channels[1].settings.boundary = [0.05, 0.3, 0.5];
+    // Gradients difference llvmpipe's 8-bit-weight trilinear samples: single pixels at the
+    // ball's rim differ more than without them (measured max 0.033), the mean stays tiny.
+    check("shading + boundary", &s, 256, 0.06, 3e-4);
+    s.fog.enabled = true;
+    s.fog.intensity = 0.8;
+    check("fog", &s, 256, 0.06, 3e-4);
+}
