@@ -1,7 +1,8 @@
 #version 330 core
 // One channel's slices (FluoRender VolShader assembly, reference §2.4–2.8).
 // Variants (defines): USE_GRADIENT, USE_SHADING, USE_FOG, USE_CLIP, USE_MASK, SOLID,
-// MAIN_COLORMAP / MASK_COLORMAP (colormap mode), COLORMAP_ID, COLORMAP_PROJ.
+// MAIN_COLORMAP / MASK_COLORMAP (colormap mode), COLORMAP_ID, COLORMAP_PROJ, MIP_COLORMAP
+// (MIP with a colormap: encode intensity and colormap value for MAX blending, §2.10).
 #include "volume/transfer.glsl"
 #include "volume/colormap.glsl"
 
@@ -75,6 +76,27 @@ void main() {
     masked = texture(tex2, tc).r > 0.0;
 #endif
     vec3 color = masked ? loc16.rgb : loc9.rgb;
+#ifdef MIP_COLORMAP
+    {
+        // FluoRender VOL_COLORMAP_MIP encoding: MAX keeps the brightest sample's value in b and,
+        // through the large multipliers, its colormap value in r and g.
+        float val;
+#if COLORMAP_PROJ == 2
+        val = p.z;
+#elif COLORMAP_PROJ == 3
+        val = p.y;
+#elif COLORMAP_PROJ == 4
+        val = p.x;
+#elif COLORMAP_PROJ == 8
+        val = g;
+#else
+        val = tf;
+#endif
+        float cm = clamp((val - loc6.x) / loc6.z, 0.0, 1.0);
+        frag_color = vec4(256.3 * tf + cm, 1053.1 * tf + cm, tf, tf);
+        return;
+    }
+#endif
 #if defined(MAIN_COLORMAP) || defined(MASK_COLORMAP)
     bool use_cmap = false;
 #ifdef MAIN_COLORMAP

@@ -251,7 +251,11 @@ fn render_unit(
                             let e = cp.eye_from_unit * DVec4::new(p.x, p.y, p.z, 1.0);
                             ctx.fog = Some((i, fs, fe, (e.z / e.w).abs()));
                         }
-                        let f = transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx);
+                        let f = if cp.mip && u.main_colormap {
+                            transfer::mip_encode(x, g, [p.x, p.y, p.z], u)
+                        } else {
+                            transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
+                        };
                         if mip {
                             for i in 0..4 {
                                 acc[i] = acc[i].max(f[i]);
@@ -264,6 +268,9 @@ fn render_unit(
                         }
                     }
                 }
+            }
+            if mip && preps[0].u.main_colormap {
+                acc = transfer::mip_decode(acc, &preps[0].u);
             }
             img.px[(py * w + px) as usize] = acc;
         }

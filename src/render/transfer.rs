@@ -198,6 +198,34 @@ pub fn colormap(id: u32, cm: f64, w: f64, main: [f64; 3], alt: [f64; 3]) -> [f64
     c.map(|v| v.clamp(0.0, 1.0))
 }
 
+fn colormap_value(tf: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> f64 {
+    let val = match u.colormap_proj {
+        2 => unit_pos[2],
+        3 => unit_pos[1],
+        4 => unit_pos[0],
+        8 => g,
+        _ => tf,
+    };
+    ((val - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0)
+}
+
+/// §2.10: a colormapped MIP sample, encoded for MAX blending.
+pub fn mip_encode(x: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> [f64; 4] {
+    let (tf, _) = transfer(x, g, u);
+    let cm = colormap_value(tf, g, unit_pos, u);
+    [256.3 * tf + cm, 1053.1 * tf + cm, tf, tf]
+}
+
+/// §2.10: the decode pass of a colormapped MIP channel buffer pixel.
+pub fn mip_decode(c: [f64; 4], u: &VolumeUniforms) -> [f64; 4] {
+    let cm = (0.7 * (c[0] - 256.3 * c[2]) + 0.3 * (c[1] - 1053.1 * c[2])).clamp(0.0, 1.0);
+    let rb = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
+    let ap = u.loc18[0].powf(u.loc18[1]);
+    let a = c[3];
+    let k = u.loc18[2] * ap * if a < 0.5 { 2.0 * a } else { 1.0 };
+    [rb[0] * k, rb[1] * k, rb[2] * k, a * ap]
+}
+
 /// What the shader's optional stages need beyond the sample value.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SampleContext {
@@ -292,14 +320,7 @@ pub fn fragment_with(
     let mut color = if masked { u.loc16 } else { u.loc9 };
     let use_cmap = (u.main_colormap && !masked) || (u.mask_colormap && masked);
     if use_cmap {
-        let val = match u.colormap_proj {
-            2 => unit_pos[2],
-            3 => unit_pos[1],
-            4 => unit_pos[0],
-            8 => g,
-            _ => tf,
-        };
-        let cm = ((val - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
+        let cm = colormap_value(tf, g, unit_pos, u);
         color = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
     }
     let (mut c, tfp) = if u.solid {

@@ -22,8 +22,10 @@
 //!
 //! Deliberate differences from FluoRender (kept small, stated here): slices are drawn straight
 //! into the full-size channel buffer (FluoRender's separate blend buffer at a zoom-dependent
-//! scale and its Lanczos resampling are not used); MIP with a colormap colours each sample and
-//! keeps the per-component maximum instead of FluoRender's float encoding of §2.10.
+//! scale and its Lanczos resampling are not used).
+//!
+//! MIP with a colormap uses FluoRender's float encoding (§2.10): the slices write
+//! `(256.3·tf+cm, 1053.1·tf+cm, tf, tf)` under MAX and a decode pass colours the result.
 
 use super::pool::{PoolStats, TexturePool};
 use super::slicing::{self, RateContext};
@@ -62,6 +64,8 @@ pub struct VolumeShaderKey {
     pub colormap: u32,
     /// Colormap value source.
     pub colormap_proj: u32,
+    /// MIP with a colormap: encode for the decode pass (§2.10).
+    pub mip_colormap: bool,
 }
 
 impl VolumeShaderKey {
@@ -81,6 +85,7 @@ impl VolumeShaderKey {
         flag(self.solid, "SOLID");
         flag(self.main_colormap, "MAIN_COLORMAP");
         flag(self.mask_colormap, "MASK_COLORMAP");
+        flag(self.mip_colormap, "MIP_COLORMAP");
         d.push(("COLORMAP_ID".into(), self.colormap.to_string()));
         d.push(("COLORMAP_PROJ".into(), self.colormap_proj.to_string()));
         d
@@ -118,6 +123,7 @@ impl VolumeShaderKey {
                 colormap: 4,
                 colormap_proj: 8,
                 solid: false,
+                mip_colormap: false,
             },
         ];
         for colormap in 0..=8 {
@@ -152,6 +158,7 @@ impl Default for VolumeShaderKey {
             mask_colormap: false,
             colormap: 0,
             colormap_proj: 1,
+            mip_colormap: false,
         }
     }
 }
@@ -263,6 +270,7 @@ struct FrameGeometry {
 pub struct VolumeRenderer {
     assets: Assets,
     programs: ProgramCache<VolumeShaderKey>,
+    mip_decode: ProgramCache<u32>,
     to_output: Program,
     to_base: Program,
     copy: Program,
@@ -270,6 +278,7 @@ pub struct VolumeRenderer {
     slice_vao: VertexArray,
     quad: VertexArray,
     chan: Framebuffer,
+    chan_decoded: Framebuffer,
     output: Framebuffer,
     temp: Framebuffer,
     base: Framebuffer,
@@ -309,6 +318,7 @@ impl VolumeRenderer {
         Ok(Self {
             assets: assets.clone(),
             programs: ProgramCache::default(),
+            mip_decode: ProgramCache::default(),
             to_output: full("compose/channel_to_output.frag")?,
             to_base: full("compose/output_to_base.frag")?,
             copy: full("util/copy.frag")?,
@@ -316,6 +326,12 @@ impl VolumeRenderer {
             slice_vao,
             quad: VertexArray::empty(gl)?,
             chan: Framebuffer::new_rgba32f_mipmapped(gl, w, h, "channel buffer")?,
+            chan_decoded: Framebuffer::new_rgba32f_mipmapped(
+                gl,
+                w,
+                h,
+                "decoded MIP channel buffer",
+            )?,
             output: Framebuffer::new_rgba32f(gl, w, h, "output buffer")?,
             temp: Framebuffer::new_rgba32f(gl, w, h, "temporary buffer")?,
             base: Framebuffer::new_rgba32f(gl, w, h, "base buffer")?,
@@ -617,6 +633,7 @@ impl VolumeRenderer {
             mask_colormap: u.mask_colormap,
             colormap: u.colormap,
             colormap_proj: u.colormap_proj,
+            mip_colormap: s.render_mode == RenderMode::Mip && u.main_colormap,
         }
     }
 
@@ -843,13 +860,53 @@ impl VolumeRenderer {
             UnitKind::Depth(cs) => cs[0],
         };
         let tone = scene.channels[c].settings.tone;
+        let (u, _) = self.uniforms(scene, c);
+        let mip_cmap = scene.channels[c].settings.render_mode == RenderMode::Mip && u.main_colormap;
+        if mip_cmap {
+            // Decode the colormapped MIP into the second channel buffer.
+            let assets = self.assets.clone();
+            let id = u.colormap;
+            let prog = self.mip_decode.get_or_create(&id, || {
+                Program::from_assets(
+                    gpu.gl(),
+                    &assets,
+                    "util/fullscreen.vert",
+                    "compose/mip_colormap.frag",
+                    &[("COLORMAP_ID".into(), id.to_string())],
+                )
+            })?;
+            self.chan_decoded.bind();
+            gpu.set_blend(None);
+            prog.use_program();
+            prog.set_i32("tex0", 0);
+            prog.set_vec4("loc6", v4(u.loc6));
+            prog.set_vec4(
+                "loc9",
+                [u.loc9[0] as f32, u.loc9[1] as f32, u.loc9[2] as f32, 1.0],
+            );
+            prog.set_vec4(
+                "loc16",
+                [u.loc16[0] as f32, u.loc16[1] as f32, u.loc16[2] as f32, 1.0],
+            );
+            prog.set_vec4(
+                "loc18",
+                [u.loc18[0] as f32, u.loc18[1] as f32, u.loc18[2] as f32, 0.0],
+            );
+            self.chan.color.bind(0);
+            self.quad.draw(glow::TRIANGLES, 0, 3);
+        }
+        let src = if mip_cmap {
+            &self.chan_decoded
+        } else {
+            &self.chan
+        };
         if tone.uses_hdr() {
-            self.chan.generate_mipmaps();
+            src.generate_mipmaps();
         }
         self.output.bind();
         gpu.set_blend(Some(unit.into_output));
         set_tone(&self.to_output, &tone);
-        self.chan.color.bind(0);
+        src.color.bind(0);
         self.quad.draw(glow::TRIANGLES, 0, 3);
         Ok(())
     }

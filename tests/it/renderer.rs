@@ -127,6 +127,17 @@ fn mip_matches_reference() {
 }
 
 #[test]
+fn colormapped_mip_matches_reference() {
+    let mut s = two_channel_scene();
+    for c in &mut s.channels {
+        c.settings.render_mode = RenderMode::Mip;
+    }
+    s.channels[0].settings.main_mode = ColorMode::Colormap;
+    s.channels[0].settings.colormap = 0;
+    check("mip rainbow", &s, 256, 0.03, 3e-4);
+}
+
+#[test]
 fn layered_and_depth_mixing_match_reference() {
     let mut s = two_channel_scene();
     s.mix = MixMode::Layered;

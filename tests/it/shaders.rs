@@ -26,6 +26,35 @@ fn compile_all(backend: GlBackend) {
 }
 
 #[test]
+fn every_volume_shader_variant_builds() {
+    use fluorender::render::volume_renderer::VolumeShaderKey;
+    let Some(gpu) = headless_gpu(GlBackend::Egl) else {
+        return;
+    };
+    let assets = disk_assets();
+    for key in VolumeShaderKey::representative() {
+        Program::from_assets(
+            gpu.gl(),
+            &assets,
+            "volume/volume.vert",
+            "volume/volume.frag",
+            &key.defines(),
+        )
+        .unwrap_or_else(|e| panic!("{key:?}: {e}"));
+    }
+    for id in 0..=8u32 {
+        Program::from_assets(
+            gpu.gl(),
+            &assets,
+            "util/fullscreen.vert",
+            "compose/mip_colormap.frag",
+            &[("COLORMAP_ID".into(), id.to_string())],
+        )
+        .unwrap_or_else(|e| panic!("mip colormap {id}: {e}"));
+    }
+}
+
+#[test]
 fn every_glsl_program_builds_on_osmesa() {
     compile_all(GlBackend::Osmesa);
 }
