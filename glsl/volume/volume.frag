@@ -134,7 +134,20 @@ void main() {
     c = vec4(color * tfp, pa);
 #endif
 
-#ifdef USE_SHADING
+#if defined(USE_SHADING) && defined(LEGACY_SHADING)
+    // FluoRender <= 2.24 model (VOL_BODY_SHADING of v2.24), loc1 = (2 - ambient, diffuse,
+    // specular, shininess).
+    {
+        vec3 n = length(grad) > 0.0 ? normalize(grad) : vec3(0.0);
+        float ka = loc1.x;
+        float kd = loc1.y;
+        float lambert = abs(dot(loc0.xyz, n));
+        float nw = lambert * kd + ka;
+        float nz = loc1.z * pow(lambert, loc1.w);
+        float shd = ka < 1.0 ? ka * (nw + nz) + 1.0 - ka : (ka - 1.0) * lambert + (2.0 - ka) * (nw + nz);
+        c.rgb *= kd > 0.0 ? shd : 1.0;
+    }
+#elif defined(USE_SHADING)
     // FluoRender 2.34 "modernized lighting" (VOL_BODY_SHADING), reference §2.7.
     {
         vec3 eye = loc0.xyz;

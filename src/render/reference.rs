@@ -83,6 +83,7 @@ struct ChannelPrep {
     u: VolumeUniforms,
     gradient: bool,
     shading: Option<([f64; 3], f64, f64)>,
+    legacy: Option<[f64; 4]>,
     fog: Option<(f64, f64, f64)>,
     eye_from_unit: DMat4,
     spacing: [f64; 3],
@@ -122,6 +123,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
             s.shading_params[0],
             s.shading_params[1],
         )),
+        legacy: s.legacy_shading,
         fog: scene.fog.enabled.then_some((scene.fog.intensity, fs, fe)),
         eye_from_unit: scene.camera.view() * scene.camera.model(dims, src.spacing()),
         spacing: src.spacing(),
@@ -247,6 +249,7 @@ fn render_unit(
                             ctx.grad = grad;
                         }
                         ctx.shading = cp.shading;
+                        ctx.legacy = cp.legacy;
                         if let Some((i, fs, fe)) = cp.fog {
                             let e = cp.eye_from_unit * DVec4::new(p.x, p.y, p.z, 1.0);
                             ctx.fog = Some((i, fs, fe, (e.z / e.w).abs()));

@@ -233,6 +233,8 @@ pub struct SampleContext {
     pub grad: [f64; 3],
     /// Shading: (light = view direction in object space, strength, shine), when on.
     pub shading: Option<([f64; 3], f64, f64)>,
+    /// The ≤ 2.24 model's material (ambient, diffuse, specular, shininess), when it applies.
+    pub legacy: Option<[f64; 4]>,
     /// Fog: (intensity, start, end, |eye z| of the sample), when on; fades to black.
     pub fog: Option<(f64, f64, f64, f64)>,
 }
@@ -301,6 +303,25 @@ pub fn shading_factor(
     1.0 + ((diffuse + key + dh) * 0.5 - 1.0) * strength
 }
 
+/// The ≤ 2.24 shading factor for material (ambient, diffuse, specular, shininess).
+pub fn legacy_shading_factor(grad: [f64; 3], light: [f64; 3], m: [f64; 4]) -> f64 {
+    let n = normalize(grad);
+    let (ka, kd, ks, ns) = (2.0 - m[0], m[1], m[2], m[3]);
+    let lambert = dot(light, n).abs();
+    let nw = lambert * kd + ka;
+    let nz = ks * lambert.powf(ns);
+    let shd = if ka < 1.0 {
+        ka * (nw + nz) + 1.0 - ka
+    } else {
+        (ka - 1.0) * lambert + (2.0 - ka) * (nw + nz)
+    };
+    if kd > 0.0 {
+        shd
+    } else {
+        1.0
+    }
+}
+
 /// The premultiplied colour one slice fragment contributes before blending (the shader's
 /// `frag_color`), without shading and fog. `unit_pos` is the sample's unit volume position.
 pub fn fragment(x: f64, g: f64, masked: bool, unit_pos: [f64; 3], u: &VolumeUniforms) -> [f64; 4] {
@@ -338,7 +359,12 @@ pub fn fragment_with(
         let tfp = u.loc18[2] * pa * if u.loc18[1] > 1.1 { 1.0 } else { tf };
         ([color[0] * tfp, color[1] * tfp, color[2] * tfp, pa], tfp)
     };
-    if let Some((eye, strength, shine)) = ctx.shading {
+    if let (Some((eye, _, _)), Some(m)) = (ctx.shading, ctx.legacy) {
+        let f = legacy_shading_factor(ctx.grad, eye, m);
+        for v in c.iter_mut().take(3) {
+            *v *= f;
+        }
+    } else if let Some((eye, strength, shine)) = ctx.shading {
         let f = shading_factor(ctx.grad, g, eye, [u.loc1[2], u.loc1[3]], strength, shine);
         for v in c.iter_mut().take(3) {
             *v *= f;

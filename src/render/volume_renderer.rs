@@ -66,6 +66,8 @@ pub struct VolumeShaderKey {
     pub colormap_proj: u32,
     /// MIP with a colormap: encode for the decode pass (§2.10).
     pub mip_colormap: bool,
+    /// Shading with the ≤ 2.24 model.
+    pub legacy_shading: bool,
 }
 
 impl VolumeShaderKey {
@@ -86,6 +88,7 @@ impl VolumeShaderKey {
         flag(self.main_colormap, "MAIN_COLORMAP");
         flag(self.mask_colormap, "MASK_COLORMAP");
         flag(self.mip_colormap, "MIP_COLORMAP");
+        flag(self.legacy_shading, "LEGACY_SHADING");
         d.push(("COLORMAP_ID".into(), self.colormap.to_string()));
         d.push(("COLORMAP_PROJ".into(), self.colormap_proj.to_string()));
         d
@@ -124,6 +127,7 @@ impl VolumeShaderKey {
                 colormap_proj: 8,
                 solid: false,
                 mip_colormap: false,
+                legacy_shading: false,
             },
         ];
         for colormap in 0..=8 {
@@ -159,6 +163,7 @@ impl Default for VolumeShaderKey {
             colormap: 0,
             colormap_proj: 1,
             mip_colormap: false,
+            legacy_shading: false,
         }
     }
 }
@@ -634,6 +639,7 @@ impl VolumeRenderer {
             colormap: u.colormap,
             colormap_proj: u.colormap_proj,
             mip_colormap: s.render_mode == RenderMode::Mip && u.main_colormap,
+            legacy_shading: s.shading && s.legacy_shading.is_some(),
         }
     }
 
@@ -675,7 +681,12 @@ impl VolumeRenderer {
             "loc0",
             [light.x as f32, light.y as f32, light.z as f32, 0.0],
         );
-        program.set_vec4("loc1", v4(u.loc1));
+        match scene.channels[c].settings.legacy_shading {
+            Some([amb, dif, spec, shine]) => {
+                program.set_vec4("loc1", v4([2.0 - amb, dif, spec, shine]))
+            }
+            None => program.set_vec4("loc1", v4(u.loc1)),
+        }
         program.set_vec4("loc2", v4(u.loc2));
         program.set_vec4("loc3", v4(u.loc3));
         program.set_vec4(

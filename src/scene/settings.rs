@@ -144,6 +144,9 @@ pub struct ChannelSettings {
     pub shading: bool,
     /// Shading strength and shine (HEAD model), default 1 / 1.
     pub shading_params: [f64; 2],
+    /// FluoRender ≤ 2.24 material (ambient, diffuse, specular, shininess): when set, shading
+    /// uses the paper-era model instead of HEAD's (projects saved by 2.24 and older).
+    pub legacy_shading: Option<[f64; 4]>,
     /// Main colour mode.
     pub main_mode: ColorMode,
     /// Colour mode for masked voxels.
@@ -183,6 +186,7 @@ impl Default for ChannelSettings {
             invert: false,
             shading: false,
             shading_params: [1.0, 1.0],
+            legacy_shading: None,
             main_mode: ColorMode::SingleColor,
             mask_mode: ColorMode::SingleColor,
             colormap: 0,

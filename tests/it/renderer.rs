@@ -475,4 +475,8 @@ fn shading_fog_and_boundary_match_reference() {
     s.fog.enabled = true;
     s.fog.intensity = 0.8;
     check("fog", &s, 256, 0.06, 3e-4);
+    // The sample project's ch0 material (2.24): ambient 1.72, diffuse 1, specular 1, shininess 10.
+    s.fog.enabled = false;
+    s.channels[0].settings.legacy_shading = Some([1.72, 1.0, 1.0, 10.0]);
+    check("2.24 shading", &s, 256, 0.06, 3e-4);
 }
