@@ -26,3 +26,22 @@ vec3 fr_colormap(int id, float cm, float w, vec3 main, vec3 alt) {
     }
     return clamp(c, vec3(0.0), vec3(1.0));
 }
+
+// Label (component) colour (VOL_OUT_COLOR_COMPONENT, reference §2.11): cv = label % 253 rotated
+// left by `shuffle` bits in 8 bits, hue = cv / 45 on a 6-sector ramp; label 0 -> (0.2, 0.4, 0.4).
+vec3 fr_label_color(uint label, uint shuffle) {
+    if (label == 0u) return vec3(0.2, 0.4, 0.4);
+    uint cv = label % 253u;
+    uint s = shuffle % 8u;
+    cv = ((cv << s) | (cv >> (8u - s))) & 255u;
+    float hue = float(cv) / 45.0;
+    float p3 = fract(hue);
+    float p2 = 1.0 - p3;
+    int sector = int(floor(hue));
+    if (sector == 0) return vec3(1.0, p3, 0.0);
+    if (sector == 1) return vec3(p2, 1.0, 0.0);
+    if (sector == 2) return vec3(0.0, 1.0, p3);
+    if (sector == 3) return vec3(0.0, p2, 1.0);
+    if (sector == 4) return vec3(p3, 0.0, 1.0);
+    return vec3(1.0, 0.0, p2);
+}

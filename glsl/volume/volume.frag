@@ -1,7 +1,8 @@
 #version 330 core
 // One channel's slices (FluoRender VolShader assembly, reference §2.4–2.8).
 // Variants (defines): USE_GRADIENT, USE_SHADING, USE_FOG, USE_CLIP, USE_MASK, SOLID,
-// MAIN_COLORMAP / MASK_COLORMAP (colormap mode), COLORMAP_ID, COLORMAP_PROJ, MIP_COLORMAP
+// MAIN_COLORMAP / MASK_COLORMAP (colormap mode), MAIN_COMPONENT / MASK_COMPONENT (label colours,
+// with USE_LABEL), COLORMAP_ID, COLORMAP_PROJ, MIP_COLORMAP
 // (MIP with a colormap: encode intensity and colormap value for MAX blending, §2.10).
 #include "volume/transfer.glsl"
 #include "volume/colormap.glsl"
@@ -19,6 +20,7 @@ out vec4 frag_color;
 
 uniform sampler3D tex0;   // data brick
 uniform sampler3D tex2;   // mask brick
+uniform usampler3D tex3;  // label brick (R32UI)
 uniform vec4 loc0;        // light = view direction (x, y, z, 0)
 uniform vec4 loc1;        // (shading strength, shine, shadow dir x, y)
 uniform vec4 loc2;        // (±scalar_scale, gm_scale, lo_thresh, hi_thresh)
@@ -76,6 +78,18 @@ void main() {
     masked = texture(tex2, tc).r > 0.0;
 #endif
     vec3 color = masked ? loc16.rgb : loc9.rgb;
+#ifdef USE_LABEL
+    {
+        bool comp = false;
+#ifdef MAIN_COMPONENT
+        comp = comp || !masked;
+#endif
+#ifdef MASK_COMPONENT
+        comp = comp || masked;
+#endif
+        if (comp) color = fr_label_color(texture(tex3, tc).r, uint(loc5.w));
+    }
+#endif
 #ifdef MIP_COLORMAP
     {
         // FluoRender VOL_COLORMAP_MIP encoding: MAX keeps the brightest sample's value in b and,

@@ -33,6 +33,7 @@ pub struct PoolStats {
 pub struct TexturePool {
     entries: HashMap<BrickKey, Entry>,
     masks: HashMap<BrickKey, (Texture3d, u64)>,
+    labels: HashMap<BrickKey, (Texture3d, usize)>,
     budget_bytes: u64,
     used_bytes: u64,
     staging: Vec<u8>,
@@ -56,6 +57,7 @@ impl TexturePool {
         Self {
             entries: HashMap::new(),
             masks: HashMap::new(),
+            labels: HashMap::new(),
             budget_bytes: (budget_mb.max(1.0 / 1024.0) * 1024.0 * 1024.0) as u64,
             used_bytes: 0,
             staging: Vec::new(),
@@ -90,6 +92,38 @@ impl TexturePool {
             self.remove(k);
         }
         self.masks.retain(|k, _| k.0 != c);
+        self.labels.retain(|k, _| k.0 != c);
+    }
+
+    /// The R32UI label texture of a brick (re-uploaded when a different label volume is given).
+    pub fn label_texture(
+        &mut self,
+        gpu: &GpuContext,
+        key: BrickKey,
+        brick: &Brick,
+        labels: &std::sync::Arc<crate::volume::LabelVolume>,
+    ) -> Result<&Texture3d, GpuError> {
+        let id = std::sync::Arc::as_ptr(labels) as usize;
+        if self.labels.get(&key).is_none_or(|(_, have)| *have != id) {
+            let bv = brick.voxels;
+            let mut bytes = Vec::with_capacity(bv.voxel_count() * 4);
+            for z in bv.offset[2]..bv.offset[2] + bv.size[2] {
+                for y in bv.offset[1]..bv.offset[1] + bv.size[1] {
+                    let row = (z as usize * labels.dims[1] as usize + y as usize)
+                        * labels.dims[0] as usize;
+                    for x in bv.offset[0]..bv.offset[0] + bv.size[0] {
+                        bytes.extend_from_slice(&labels.labels[row + x as usize].to_ne_bytes());
+                    }
+                }
+            }
+            let tex = Texture3d::new(gpu.gl(), bv.size, TexFormat::R32UI, Some(&bytes))?;
+            self.stats.uploaded_bytes += bytes.len() as u64;
+            self.labels.insert(key, (tex, id));
+        }
+        self.labels
+            .get(&key)
+            .map(|e| &e.0)
+            .ok_or_else(|| GpuError::Resource("label brick vanished".into()))
     }
 
     /// Bytes of mask textures resident.
@@ -145,6 +179,7 @@ impl TexturePool {
     /// Drops everything.
     pub fn clear(&mut self) {
         self.masks.clear();
+        self.labels.clear();
         let keys: Vec<BrickKey> = self.entries.keys().copied().collect();
         for k in keys {
             self.remove(k);

@@ -88,6 +88,7 @@ struct ChannelPrep {
     eye_from_unit: DMat4,
     spacing: [f64; 3],
     mask: Option<std::sync::Arc<crate::volume::Mask>>,
+    labels: Option<std::sync::Arc<crate::volume::LabelVolume>>,
     mip: bool,
     bricks: Vec<Brick>,
     values: Vec<Vec<f64>>,
@@ -133,6 +134,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
             .get(&c)
             .map(|m| m.mask.clone())
             .filter(|m| m.dims == dims),
+        labels: scene.labels.get(&c).cloned().filter(|l| l.dims == dims),
         mip: ch.settings.render_mode == RenderMode::Mip,
         bricks,
         values,
@@ -217,14 +219,14 @@ fn render_unit(
                             continue;
                         }
                         let x = sample(&cp.values[bi], b.voxels.size, tc);
-                        // Masks are sampled NEAREST: the voxel whose cell holds the point.
+                        // Masks and labels are sampled NEAREST: the voxel whose cell holds the point.
+                        let v: [usize; 3] = std::array::from_fn(|a| {
+                            let t = (tc[a] * b.voxels.size[a] as f64)
+                                .floor()
+                                .clamp(0.0, (b.voxels.size[a] - 1) as f64);
+                            b.voxels.offset[a] as usize + t as usize
+                        });
                         let masked = cp.mask.as_ref().is_some_and(|m| {
-                            let v: [usize; 3] = std::array::from_fn(|a| {
-                                let t = (tc[a] * b.voxels.size[a] as f64)
-                                    .floor()
-                                    .clamp(0.0, (b.voxels.size[a] - 1) as f64);
-                                b.voxels.offset[a] as usize + t as usize
-                            });
                             m.data[(v[2] * m.dims[1] as usize + v[1]) * m.dims[0] as usize + v[0]]
                                 > 0
                         });
@@ -250,6 +252,9 @@ fn render_unit(
                         }
                         ctx.shading = cp.shading;
                         ctx.legacy = cp.legacy;
+                        ctx.label = cp.labels.as_ref().map(|l| {
+                            l.labels[(v[2] * l.dims[1] as usize + v[1]) * l.dims[0] as usize + v[0]]
+                        });
                         if let Some((i, fs, fe)) = cp.fog {
                             let e = cp.eye_from_unit * DVec4::new(p.x, p.y, p.z, 1.0);
                             ctx.fog = Some((i, fs, fe, (e.z / e.w).abs()));

@@ -34,6 +34,10 @@ pub struct VolumeUniforms {
     pub main_colormap: bool,
     /// Colormap id when the mask colour mode is colormap.
     pub mask_colormap: bool,
+    /// Main colour mode is component (label colours).
+    pub main_component: bool,
+    /// Mask colour mode is component.
+    pub mask_component: bool,
     /// Colormap id.
     pub colormap: u32,
     /// Colormap value source.
@@ -84,6 +88,8 @@ impl VolumeUniforms {
             solid: !s.alpha_enabled,
             main_colormap: s.main_mode == ColorMode::Colormap,
             mask_colormap: s.mask_mode == ColorMode::Colormap,
+            main_component: s.main_mode == ColorMode::Component,
+            mask_component: s.mask_mode == ColorMode::Component,
             colormap: s.colormap.min(8),
             colormap_proj: s.colormap_proj,
         }
@@ -209,6 +215,26 @@ fn colormap_value(tf: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> f6
     ((val - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0)
 }
 
+/// §2.11: the colour of component `label` with id `shuffle`.
+pub fn label_color(label: u32, shuffle: u32) -> [f64; 3] {
+    if label == 0 {
+        return [0.2, 0.4, 0.4];
+    }
+    let cv = (label % 253) as u8;
+    let cv = cv.rotate_left(shuffle % 8);
+    let hue = cv as f64 / 45.0;
+    let p3 = hue.fract();
+    let p2 = 1.0 - p3;
+    match hue.floor() as u32 {
+        0 => [1.0, p3, 0.0],
+        1 => [p2, 1.0, 0.0],
+        2 => [0.0, 1.0, p3],
+        3 => [0.0, p2, 1.0],
+        4 => [p3, 0.0, 1.0],
+        _ => [1.0, 0.0, p2],
+    }
+}
+
 /// §2.10: a colormapped MIP sample, encoded for MAX blending.
 pub fn mip_encode(x: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> [f64; 4] {
     let (tf, _) = transfer(x, g, u);
@@ -235,6 +261,8 @@ pub struct SampleContext {
     pub shading: Option<([f64; 3], f64, f64)>,
     /// The ≤ 2.24 model's material (ambient, diffuse, specular, shininess), when it applies.
     pub legacy: Option<[f64; 4]>,
+    /// The sample's component label and whether the colour mode in effect is `Component`.
+    pub label: Option<u32>,
     /// Fog: (intensity, start, end, |eye z| of the sample), when on; fades to black.
     pub fog: Option<(f64, f64, f64, f64)>,
 }
@@ -343,6 +371,10 @@ pub fn fragment_with(
     if use_cmap {
         let cm = colormap_value(tf, g, unit_pos, u);
         color = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
+    }
+    let use_label = (u.main_component && !masked) || (u.mask_component && masked);
+    if let (true, Some(l)) = (use_label, ctx.label) {
+        color = label_color(l, 0);
     }
     let (mut c, tfp) = if u.solid {
         let tfp = u.loc18[2] * tf;

@@ -68,6 +68,12 @@ pub struct VolumeShaderKey {
     pub mip_colormap: bool,
     /// Shading with the ≤ 2.24 model.
     pub legacy_shading: bool,
+    /// A label texture is bound.
+    pub label: bool,
+    /// Main colour mode is component.
+    pub main_component: bool,
+    /// Mask colour mode is component.
+    pub mask_component: bool,
 }
 
 impl VolumeShaderKey {
@@ -89,6 +95,9 @@ impl VolumeShaderKey {
         flag(self.mask_colormap, "MASK_COLORMAP");
         flag(self.mip_colormap, "MIP_COLORMAP");
         flag(self.legacy_shading, "LEGACY_SHADING");
+        flag(self.label, "USE_LABEL");
+        flag(self.main_component, "MAIN_COMPONENT");
+        flag(self.mask_component, "MASK_COMPONENT");
         d.push(("COLORMAP_ID".into(), self.colormap.to_string()));
         d.push(("COLORMAP_PROJ".into(), self.colormap_proj.to_string()));
         d
@@ -128,6 +137,9 @@ impl VolumeShaderKey {
                 solid: false,
                 mip_colormap: false,
                 legacy_shading: false,
+                label: false,
+                main_component: false,
+                mask_component: false,
             },
         ];
         for colormap in 0..=8 {
@@ -164,6 +176,9 @@ impl Default for VolumeShaderKey {
             colormap_proj: 1,
             mip_colormap: false,
             legacy_shading: false,
+            label: false,
+            main_component: false,
+            mask_component: false,
         }
     }
 }
@@ -640,6 +655,9 @@ impl VolumeRenderer {
             colormap_proj: u.colormap_proj,
             mip_colormap: s.render_mode == RenderMode::Mip && u.main_colormap,
             legacy_shading: s.shading && s.legacy_shading.is_some(),
+            label: scene.labels.contains_key(&c) && (u.main_component || u.mask_component),
+            main_component: u.main_component,
+            mask_component: u.mask_component,
         }
     }
 
@@ -675,6 +693,7 @@ impl VolumeRenderer {
         program.use_program();
         program.set_i32("tex0", 0);
         program.set_i32("tex2", 2);
+        program.set_i32("tex3", 3);
         program.set_mat4("matrix0", &f32s(g.proj));
         program.set_mat4("matrix1", &f32s(mv));
         program.set_vec4(
@@ -755,6 +774,11 @@ impl VolumeRenderer {
         if let Some(m) = scene.masks.get(&c) {
             if m.mask.dims == src.dims() {
                 self.pool.mask_texture(gpu, (c, b.index), b, m)?.bind(2);
+            }
+        }
+        if let Some(l) = scene.labels.get(&c) {
+            if l.dims == src.dims() {
+                self.pool.label_texture(gpu, (c, b.index), b, l)?.bind(3);
             }
         }
         Ok(())

@@ -248,6 +248,8 @@ pub struct Scene {
     pub fog: Fog,
     /// Selection masks by channel index (shown with the channel's mask colour mode).
     pub masks: HashMap<usize, ChannelMask>,
+    /// Component labels by channel index (shown when a colour mode is `Component`).
+    pub labels: HashMap<usize, Arc<crate::volume::LabelVolume>>,
 }
 
 impl Scene {
@@ -291,6 +293,7 @@ impl Scene {
             tone: ToneMap::default(),
             fog: Fog::default(),
             masks: HashMap::new(),
+            labels: HashMap::new(),
         }
     }
 }

@@ -480,3 +480,40 @@ fn shading_fog_and_boundary_match_reference() {
     s.channels[0].settings.legacy_shading = Some([1.72, 1.0, 1.0, 10.0]);
     check("2.24 shading", &s, 256, 0.06, 3e-4);
 }
+
+#[test]
+fn component_colours_match_reference() {
+    use fluorender::volume::LabelVolume;
+    let mut s = two_channel_scene();
+    // Label the x halves 1 and 2, z slab 3.
+    let (nx, ny, nz) = (32u32, 28u32, 20u32);
+    let labels = (0..nz)
+        .flat_map(|z| {
+            (0..ny).flat_map(move |_| {
+                (0..nx).map(move |x| {
+                    if z < 4 {
+                        3
+                    } else if x < 16 {
+                        1
+                    } else {
+                        2
+                    }
+                })
+            })
+        })
+        .collect();
+    s.labels.insert(
+        0,
+        Arc::new(LabelVolume {
+            dims: [nx, ny, nz],
+            spacing: [1.0; 3],
+            labels,
+        }),
+    );
+    s.channels[0].settings.main_mode = ColorMode::Component;
+    check("components", &s, 8, 0.03, 3e-4);
+    assert_ne!(
+        fluorender::render::transfer::label_color(1, 0),
+        fluorender::render::transfer::label_color(2, 0)
+    );
+}
