@@ -17,6 +17,20 @@ mod bridge;
 mod cli;
 #[path = "it/golden.rs"]
 mod golden;
+#[path = "it/io_bad.rs"]
+mod io_bad;
+#[path = "it/io_cli.rs"]
+mod io_cli;
+#[path = "it/io_lazy.rs"]
+mod io_lazy;
+#[path = "it/io_nrrd.rs"]
+mod io_nrrd;
+#[path = "it/io_real.rs"]
+mod io_real;
+#[path = "it/io_roundtrip.rs"]
+mod io_roundtrip;
+#[path = "it/io_tiff.rs"]
+mod io_tiff;
 #[path = "it/kernels.rs"]
 mod kernels;
 #[path = "it/render_target.rs"]

@@ -2,7 +2,9 @@
 //!
 //! One file per command group; `run` only dispatches.
 
+mod convert_cmd;
 mod doctor_cmd;
+mod info_cmd;
 mod render_cmd;
 
 use crate::assets::Assets;
@@ -44,5 +46,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Info(a) => info_cmd::run(a),
+        Command::Convert(a) => convert_cmd::run(a),
     }
 }

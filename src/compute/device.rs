@@ -147,6 +147,16 @@ fn describe(platform_index: usize, device_index: usize, d: &ocl::Device) -> ClDe
     }
 }
 
+/// Serialises platform and device queries: PoCL 3.1 can crash in `clGetDeviceInfo` when several
+/// threads list devices at once (seen in the filter tests).
+static CL_QUERY_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn query_lock() -> std::sync::MutexGuard<'static, ()> {
+    CL_QUERY_LOCK
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 /// Platform ids, without ocl's ten-second retry when there is no platform at all.
 fn platform_ids() -> Result<Vec<ocl::core::PlatformId>, String> {
     match crate::gpu::cl::platform_count() {
@@ -161,6 +171,7 @@ fn platform_ids() -> Result<Vec<ocl::core::PlatformId>, String> {
 /// Lists every platform and device. Never fails: with no OpenCL at all the inventory is empty
 /// and `error` says why.
 pub fn inventory() -> ClInventory {
+    let _guard = query_lock();
     let ids = match platform_ids() {
         Ok(ids) => ids,
         Err(e) => {
@@ -224,6 +235,7 @@ pub enum DeviceChoiceError {
 /// substring of the device name; without one, the first GPU, else the first CPU, else any.
 /// `Ok(None)` means there is no OpenCL device at all.
 pub fn choose(selector: Option<&str>) -> Result<Option<ClDevice>, DeviceChoiceError> {
+    let _guard = query_lock();
     let Ok(ids) = platform_ids() else {
         if let Some(sel) = selector {
             return Err(DeviceChoiceError::NoMatch {
