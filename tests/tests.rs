@@ -13,6 +13,8 @@ mod support;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/filters.rs"]
+mod filters;
 #[path = "it/kernels.rs"]
 mod kernels;
 #[path = "it/render_target.rs"]

@@ -11,6 +11,7 @@
 pub mod bridge;
 mod context;
 pub mod device;
+pub mod filter;
 pub mod selftest;
 
 pub use bridge::InteropPath;

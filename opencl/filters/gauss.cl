@@ -1,0 +1,36 @@
+// Built-in filter: gauss — 7×7×7 Gaussian with FluoRender's separable weights (CL_code/gauss_3d.cl).
+// FluoRender kernel_main form: runs as a user kernel too (fluorender filter --kernel THIS_FILE).
+// DWL / VSCL are rewritten for 16-bit and float channels. Computes on the stored sample values
+// RAW(v) = v * VSCL (rounded for integer channels), so integer sums are exact and the Rust
+// implementation (src/compute/filter/rust.rs) matches bit for bit.
+#define DWL unsigned char
+#define VSCL 255
+#pragma OPENCL FP_CONTRACT OFF
+#ifdef FLUORENDER_FLOAT
+#define RAW(v) ((v) * VSCL)
+#else
+#define RAW(v) rint((v) * VSCL)
+#endif
+const sampler_t samp = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_NEAREST;
+#define AT(dx, dy, dz) RAW(read_imagef(data, samp, c + (int4)((dx), (dy), (dz), 0)).x)
+#define STORE(r) result[x * y * c.z + x * c.y + c.x] = (DWL)clamp((r), 0.0f, (float)VSCL)
+__kernel void kernel_main(read_only image3d_t data, __global DWL* result,
+                          unsigned int x, unsigned int y, unsigned int z)
+{
+    int4 c = (int4)(get_global_id(0), get_global_id(1), get_global_id(2), 1);
+    // Summed x first, then y, then z, so the order of float additions is the separable one
+    // the Rust implementation uses.
+    const float krn[7] = {0.0030f, 0.0133f, 0.0219f, 0.9236f, 0.0219f, 0.0133f, 0.0030f};
+    float s = 0.0f;
+    for (int k = 0; k < 7; ++k) {
+        float sy = 0.0f;
+        for (int j = 0; j < 7; ++j) {
+            float sx = 0.0f;
+            for (int i = 0; i < 7; ++i)
+                sx += krn[i] * AT(i - 3, j - 3, k - 3);
+            sy += krn[j] * sx;
+        }
+        s += krn[k] * sy;
+    }
+    STORE(s);
+}

@@ -1,0 +1,1 @@
+//! The filter benchmark (`fluorender bench --suite filters`).

@@ -1,0 +1,15 @@
+// Test fixture: a correct copy, except that one work-item also writes 7 elements past the end
+// of the result (x*y*z elements), and one writes 3 elements before its start.
+#define DWL unsigned char
+#define VSCL 255
+const sampler_t samp = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_NEAREST;
+__kernel void kernel_main(read_only image3d_t data, __global DWL* result,
+                          unsigned int x, unsigned int y, unsigned int z)
+{
+	int4 c = (int4)(get_global_id(0), get_global_id(1), get_global_id(2), 1);
+	result[x*y*c.z + x*c.y + c.x] = read_imagef(data, samp, c).x * VSCL;
+	if (c.x == 1 && c.y == 1 && c.z == 1) {
+		result[x*y*z + 6] = 1;
+		result[-3] = 2;
+	}
+}

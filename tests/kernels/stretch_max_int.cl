@@ -1,0 +1,12 @@
+// Test fixture: stretches the channel so that MAX_INT (its max_value) maps to VSCL.
+#define DWL unsigned char
+#define VSCL 255
+#define MAX_INT 255.0f
+const sampler_t samp = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_NEAREST;
+__kernel void kernel_main(read_only image3d_t data, __global DWL* result,
+                          unsigned int x, unsigned int y, unsigned int z)
+{
+	int4 c = (int4)(get_global_id(0), get_global_id(1), get_global_id(2), 1);
+	float raw = rint(read_imagef(data, samp, c).x * VSCL);
+	result[x*y*c.z + x*c.y + c.x] = clamp(raw / MAX_INT, 0.0f, 1.0f) * VSCL;
+}
