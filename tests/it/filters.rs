@@ -504,3 +504,38 @@ fn the_rust_backend_refuses_user_kernels_and_programs_are_cached() {
     );
     assert_eq!(filter::output_name("x_CL_2", false), "x_CL_2");
 }
+
+#[test]
+fn the_benchmark_writes_json_and_a_chart() {
+    use fluorender::compute::filter::bench::{self, BenchOptions};
+    let dir = crate::support::scratch("bench_filters");
+    let assets = Assets::embedded();
+    let cl = {
+        let _one_at_a_time = OPEN.lock().unwrap_or_else(|e| e.into_inner());
+        compute::open(None, &assets).unwrap()
+    };
+    let opts = BenchOptions {
+        dims: [12, 10, 8],
+        filters: vec![BuiltinFilter::Box, BuiltinFilter::Background],
+        reps: 1,
+        // No scipy here: its columns must be null, not a failure.
+        python: Some(dir.join("no-such-python")),
+        out_dir: dir.clone(),
+    };
+    let r = bench::run(cl.as_ref(), &assets, &opts).unwrap();
+    let rows = r["results"].as_array().unwrap();
+    assert_eq!(rows.len(), 4, "2 filters × u8, u16");
+    for row in rows {
+        assert!(row["ms"]["rust"].as_f64().unwrap() >= 0.0);
+        assert!(row["ms"]["scipy"].is_null());
+        if cl.is_some() {
+            assert_eq!(row["max_error_lsb"]["opencl"], 0.0, "{row}");
+        }
+    }
+    assert!(r["scipy_unavailable"].is_string());
+    let svg = std::fs::read_to_string(dir.join("filters.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("background"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("filters.json")).unwrap()).unwrap();
+    assert_eq!(json["suite"], "filters");
+}

@@ -124,19 +124,43 @@ impl BuiltinFilter {
         }
     }
 
-    /// The backend used when none is asked for, chosen by `fluorender bench --suite filters`
-    /// (`bench::run`) on 256³ on this project's CI machine (2 cores, PoCL 3.1 on the CPU):
+    /// The backend used when none is asked for, chosen by the filter benchmark
+    /// ([`super::bench`], `cargo run --release --example bench_filters`) on 256³ on this
+    /// project's CI-class machine (2 cores shared, PoCL 3.1 "pthread" CPU device; ms per call,
+    /// best of 2; max error vs the Rust reference 0 LSB for OpenCL on every filter):
     ///
-    /// | filter | u8 OpenCL / Rust ms | u16 OpenCL / Rust ms |
-    /// |---|---|---|
-    /// | (filled from the measured run, see the match below) | | |
+    /// | filter | u8 OpenCL | u8 Rust | u8 scipy | u16 OpenCL | u16 Rust | u16 scipy |
+    /// |---|---|---|---|---|---|---|
+    /// | box | 2927 | 231 | 551 | 2086 | 251 | 534 |
+    /// | gauss | 38028 | 501 | 407 | 31645 | 211 | 455 |
+    /// | median | 9383 | 2611 | 4419 | 12757 | 2743 | 5145 |
+    /// | min | 7713 | 236 | 415 | 7677 | 344 | 465 |
+    /// | max | 9402 | 257 | 497 | 7541 | 334 | 499 |
+    /// | sobel | 8575 | 1327 | 1442 | 5336 | 868 | 1826 |
+    /// | laplacian | 4690 | 447 | 390 | 4723 | 356 | 532 |
+    /// | morph-gradient | 3517 | 277 | 526 | 5978 | 372 | 629 |
+    /// | binarize | 287 | 125 | 50 | 421 | 139 | 61 |
+    /// | sharpen | 6774 | 382 | 429 | 6102 | 449 | 577 |
+    /// | background | 5992 | 909 | 1200 | 7748 | 1656 | 1492 |
     ///
-    /// On a CPU device the OpenCL kernels compete with rayon on the same cores, so Rust wins
-    /// where it runs separable passes; see each arm.
+    /// Rust is 2× (binarize) to 150× (gauss: 343 image reads per voxel in the kernel_main form
+    /// against three 7-tap passes) faster on a CPU device, so Rust is the default for every
+    /// filter. TODO(filters): no GPU was available to measure; rerun the benchmark on one and
+    /// make the choice depend on the device type if OpenCL wins there.
     pub fn default_backend(self) -> Backend {
         match self {
-            BuiltinFilter::Box => Backend::Rust,
-            _ => Backend::Rust,
+            // Every filter: Rust measured faster, see the table.
+            BuiltinFilter::Box
+            | BuiltinFilter::Gauss
+            | BuiltinFilter::Median
+            | BuiltinFilter::Min
+            | BuiltinFilter::Max
+            | BuiltinFilter::Sobel
+            | BuiltinFilter::Laplacian
+            | BuiltinFilter::MorphGradient
+            | BuiltinFilter::Binarize
+            | BuiltinFilter::Sharpen
+            | BuiltinFilter::Background => Backend::Rust,
         }
     }
 
