@@ -75,6 +75,54 @@ pub enum Command {
     Info(InfoArgs),
     /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
     Convert(ConvertArgs),
+    /// Filter one channel with an OpenCL kernel in FluoRender's kernel_main form (--kernel) or
+    /// a built-in filter (--builtin) and write the result.
+    Filter(FilterArgs),
+}
+
+/// `filter` options.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["kernel", "builtin"])))]
+pub struct FilterArgs {
+    /// OpenCL C file in FluoRender's form: `__kernel void kernel_main(read_only image3d_t data,
+    /// __global DWL* result, unsigned int x, unsigned int y, unsigned int z)` (README "Filters").
+    #[arg(long, value_name = "FILE.cl")]
+    pub kernel: Option<PathBuf>,
+    /// A built-in filter (FluoRender's shipped kernels).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub builtin: Option<crate::compute::filter::BuiltinFilter>,
+    /// The volume file to read.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// The volume file to write (.tif/.tiff or .nrrd/.nhdr).
+    #[arg(short, long, value_name = "OUT.tif")]
+    pub output: PathBuf,
+    /// Channel of INPUT (0-based; default 0).
+    #[arg(long, value_name = "C")]
+    pub channel: Option<usize>,
+    /// Time point of INPUT (0-based; default 0).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Run N times; passes after the first run in place on the result.
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+    /// Replace the channel (keep its name) instead of making `<name>_CL`; a channel whose name
+    /// contains `_CL` is always filtered in place, as in FluoRender.
+    #[arg(long)]
+    pub in_place: bool,
+    /// opencl or rust; default: OpenCL for --kernel, the measured default for --builtin.
+    #[arg(long, value_enum, value_name = "BACKEND")]
+    pub backend: Option<crate::compute::Backend>,
+    /// Brick size in voxels per side (OpenCL runs brick by brick).
+    #[arg(long, default_value_t = crate::compute::filter::DEFAULT_BRICK_SIZE, value_name = "N", value_parser = clap::value_parser!(u32).range(2..))]
+    pub brick_size: u32,
+    /// How far (voxels) a --kernel reads around the voxel it writes; bricks get this much
+    /// neighbourhood so results have no seams (default 8).
+    #[arg(long, value_name = "N")]
+    pub halo: Option<u32>,
+    /// Print what was done as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `info` options.

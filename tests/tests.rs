@@ -13,6 +13,8 @@ mod support;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/filter_cli.rs"]
+mod filter_cli;
 #[path = "it/filters.rs"]
 mod filters;
 #[path = "it/io_bad.rs"]

@@ -4,6 +4,7 @@
 
 mod convert_cmd;
 mod doctor_cmd;
+mod filter_cmd;
 mod info_cmd;
 mod render_cmd;
 
@@ -23,5 +24,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
         Command::Info(a) => info_cmd::run(a),
         Command::Convert(a) => convert_cmd::run(a),
+        Command::Filter(a) => filter_cmd::run(&cli, a, &assets),
     }
 }

@@ -15,13 +15,15 @@ const DIMS: [u32; 3] = [40, 33, 21];
 /// once on first use, so these tests open their contexts one at a time.
 static OPEN: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// `compute::open`, one thread at a time (see [`OPEN`]).
+pub fn open_serialized(assets: &Assets) -> Option<ComputeContext> {
+    let _one_at_a_time = OPEN.lock().unwrap_or_else(|e| e.into_inner());
+    compute::open(None, assets).unwrap()
+}
+
 fn cl() -> Option<(ComputeContext, Assets)> {
     let assets = disk_assets();
-    let opened = {
-        let _one_at_a_time = OPEN.lock().unwrap_or_else(|e| e.into_inner());
-        compute::open(None, &assets).unwrap()
-    };
-    match opened {
+    match open_serialized(&assets) {
         Some(cl) => Some((cl, assets)),
         None => {
             skip_or_fail("no OpenCL device");
@@ -510,10 +512,7 @@ fn the_benchmark_writes_json_and_a_chart() {
     use fluorender::compute::filter::bench::{self, BenchOptions};
     let dir = crate::support::scratch("bench_filters");
     let assets = Assets::embedded();
-    let cl = {
-        let _one_at_a_time = OPEN.lock().unwrap_or_else(|e| e.into_inner());
-        compute::open(None, &assets).unwrap()
-    };
+    let cl = open_serialized(&assets);
     let opts = BenchOptions {
         dims: [12, 10, 8],
         filters: vec![BuiltinFilter::Box, BuiltinFilter::Background],

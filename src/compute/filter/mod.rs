@@ -572,3 +572,60 @@ fn opencl_pass(
         }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_failures_are_recognised_and_named() {
+        assert!(is_resource_message(
+            "clEnqueueNDRangeKernel: CL_OUT_OF_RESOURCES"
+        ));
+        assert!(is_resource_message("CL_MEM_OBJECT_ALLOCATION_FAILURE"));
+        assert!(!is_resource_message("CL_INVALID_KERNEL_ARGS"));
+        let e = FilterError::from_compute(
+            "k.cl",
+            &VoxelBox::new([0; 3], [4; 3]),
+            ComputeError::Call {
+                what: "3-D image creation".into(),
+                device: "dev".into(),
+                message: "CL_MEM_OBJECT_ALLOCATION_FAILURE".into(),
+            },
+        );
+        assert!(matches!(e, FilterError::OutOfResources { .. }));
+        assert!(e.to_string().contains("smaller --brick-size"), "{e}");
+    }
+
+    #[test]
+    fn names_and_backends_follow_the_rules() {
+        assert_eq!(output_name("a.tif", false), "a.tif_CL");
+        assert_eq!(output_name("a.tif", true), "a.tif");
+        assert_eq!(output_name("a_CL", false), "a_CL");
+        let user = FilterKernel::User {
+            file: "k.cl".into(),
+            source: String::new(),
+        };
+        let o = FilterOptions::default();
+        assert_eq!(resolve_backend(&user, &o, true).ok(), Some(Backend::Opencl));
+        assert!(matches!(
+            resolve_backend(&user, &o, false),
+            Err(FilterError::NoDevice { .. })
+        ));
+        let b = FilterKernel::Builtin(BuiltinFilter::Box);
+        // No device: built-ins fall back to Rust unless OpenCL is asked for.
+        assert_eq!(resolve_backend(&b, &o, false).ok(), Some(Backend::Rust));
+        let ocl = FilterOptions {
+            backend: Some(Backend::Opencl),
+            ..o
+        };
+        assert!(resolve_backend(&b, &ocl, false).is_err());
+        for f in BuiltinFilter::ALL {
+            assert_eq!(BuiltinFilter::from_name(f.name()), Some(f));
+        }
+        assert_eq!(
+            BuiltinFilter::from_name("morph_gradient"),
+            Some(BuiltinFilter::MorphGradient)
+        );
+    }
+}

@@ -147,6 +147,19 @@ pub(crate) fn run_bricks<T: Sample>(
     let elem = std::mem::size_of::<T>();
     for b in brick_boxes(dims, brick_size) {
         let p = padded(&b, halo, dims);
+        let max = cl.device.info.image3d_max;
+        if (0..3).any(|a| max[a] > 0 && p.size[a] as usize > max[a]) {
+            return Err(FilterError::OutOfResources {
+                file: file.to_string(),
+                device: cl.device_name().to_string(),
+                what: format!(
+                    "a {:?} brick image (the device's 3-D image limit is {max:?})",
+                    p.size
+                ),
+                brick: b,
+                message: "CL_INVALID_IMAGE_SIZE".into(),
+            });
+        }
         let n = p.voxel_count();
         let mut staging = Vec::with_capacity(n);
         gather(image_src, dims, &p, &mut staging);
