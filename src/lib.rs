@@ -12,7 +12,7 @@
 //! | [`io`] | TIFF / NRRD / `.msk` / `.lbl` readers and writers, lazy datasets | no |
 //! | [`assets`] | shader/kernel sources, embedded or from disk | no |
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
-//! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
+//! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge; filters (user `kernel_main` kernels, built-ins in OpenCL and Rust) | CL |
 //! | [`render`] | renderers over `gpu` | GL |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |

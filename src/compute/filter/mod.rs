@@ -23,7 +23,7 @@
 //!   program is built with `-D FLUORENDER_FLOAT=1`.
 //! * The global size is the brick's size, one work-item per voxel; `get_global_id` is the
 //!   voxel's coordinate in the brick image and `x, y, z` are that image's dims; write
-//!   `result[x*y*k + x*j + i]`. Bricks and halos: see [`opencl`](self#bricks).
+//!   `result[x*y*k + x*j + i]` (use `x, y, z`, not `get_global_size`). Bricks and halos: below.
 //! * The result becomes a new channel `<name>_CL`; with `in_place`, or when the source's name
 //!   already contains `_CL` (FluoRender's rule), it replaces the source (the result buffer then
 //!   starts as the source's data rather than zeros). `repeat` n runs n − 1 further in-place
