@@ -217,23 +217,28 @@ fn every_builtin_on_opencl_matches_rust() {
                     ..FilterOptions::default()
                 },
             );
-            if is_float && f == BuiltinFilter::Background {
-                assert!(matches!(rust, Err(FilterError::Unsupported { .. })));
-                continue;
-            }
             let rust = rust.unwrap();
             assert_eq!(rust.backend, Backend::Rust);
             // Several bricks, so halos are exercised too.
             let ocl = filter_volume(Some(&cl), &assets, vol, &k, &opts(16)).unwrap();
             assert_eq!(ocl.backend, Backend::Opencl);
             let d = max_diff(&ocl.volume, &rust.volume);
-            if is_float {
-                // Float channels: the kernel's 27-tap loop and Rust's separable passes add
-                // the (inexact) float products in different orders; a few ulp of max_value.
+            let summed_27_taps = matches!(
+                f,
+                BuiltinFilter::Box
+                    | BuiltinFilter::Sobel
+                    | BuiltinFilter::Laplacian
+                    | BuiltinFilter::Sharpen
+            );
+            if is_float && summed_27_taps {
+                // Float channels: these kernels add 27 inexact float terms in one loop, Rust in
+                // three separable passes — another order of roundings; a few ulp of max_value
+                // (measured ≤ 6.1e-5 with max_value 10).
                 assert!(d <= 1e-5 * vol.max_value, "{f} f32: max difference {d}");
             } else {
-                // Integer channels: both sum exact integers and do the same IEEE float
-                // operations (FP_CONTRACT off, correctly rounded divide/sqrt): exact.
+                // Both do the same IEEE float operations in the same order (FP_CONTRACT off,
+                // correctly rounded divide/sqrt; integer sums are exact): bit for bit. Gauss and
+                // background sum x, then y, then z in both, so float channels are exact too.
                 assert_eq!(
                     d,
                     0.0,

@@ -159,14 +159,6 @@ pub enum FilterError {
         /// What needed it.
         what: String,
     },
-    /// The filter cannot handle this channel.
-    #[error("built-in filter {filter} does not support {what}")]
-    Unsupported {
-        /// The filter.
-        filter: String,
-        /// What it does not support.
-        what: String,
-    },
     /// A parameter is out of range.
     #[error("{0}")]
     BadOption(String),
@@ -526,12 +518,6 @@ fn opencl_pass(
         FilterKernel::Builtin(b) => (b.reach(), !b.is_kernel_main()),
         FilterKernel::User { .. } => ([opts.halo.unwrap_or(DEFAULT_USER_HALO); 3], false),
     };
-    if background && volume.voxels.sample_type() == SampleType::F32 {
-        return Err(FilterError::Unsupported {
-            filter: "background".into(),
-            what: "float channels (its window sums are exact integer sums); convert the channel to 16-bit first".into(),
-        });
-    }
     let dims = volume.dims;
     let sample = volume.voxels.sample_type();
     let dwl = defines.dwl;
@@ -553,7 +539,7 @@ fn opencl_pass(
                 &init,
                 |l| {
                     if background {
-                        opencl::launch_background(cl, &program, &file, l)
+                        opencl::launch_background(cl, &program, &file, sample == SampleType::F32, l)
                     } else {
                         opencl::launch_kernel_main(cl, &program, &file, dwl, l)
                     }

@@ -321,8 +321,23 @@ pub(crate) fn diagnose(
     }
 }
 
-/// Launches background removal's three kernels (`opencl/filters/background.cl`) on one brick.
+/// Launches background removal's three kernels (`opencl/filters/background.cl`) on one brick:
+/// window sums in u32/u64 for integer channels, in f32 for float channels (`float_sums`).
 pub(crate) fn launch_background<T: Sample>(
+    cl: &ComputeContext,
+    program: &ocl::Program,
+    file: &str,
+    float_sums: bool,
+    l: &BrickLaunch<'_, T>,
+) -> Result<(), FilterError> {
+    if float_sums {
+        background_with::<T, f32, f32>(cl, program, file, l)
+    } else {
+        background_with::<T, u32, u64>(cl, program, file, l)
+    }
+}
+
+fn background_with<T: Sample, A1: ocl::OclPrm, A2: ocl::OclPrm>(
     cl: &ComputeContext,
     program: &ocl::Program,
     file: &str,
@@ -332,21 +347,21 @@ pub(crate) fn launch_background<T: Sample>(
     let call = |what: &str, e: ocl::Error| FilterError::call(cl, file, &brick, what, e);
     let n = l.image_dims.iter().map(|&d| d as usize).product::<usize>();
     let whole = l.image_dims.map(|v| v as usize);
-    let buf_u32 = || {
-        ocl::Buffer::<u32>::builder()
+    let b1 = || {
+        ocl::Buffer::<A1>::builder()
             .queue(cl.queue.clone())
             .len(n)
             .build()
             .map_err(|e| call("buffer creation", e))
     };
-    let buf_u64 = || {
-        ocl::Buffer::<u64>::builder()
+    let b2 = || {
+        ocl::Buffer::<A2>::builder()
             .queue(cl.queue.clone())
             .len(n)
             .build()
             .map_err(|e| call("buffer creation", e))
     };
-    let (s1, s2, t1, t2) = (buf_u32()?, buf_u64()?, buf_u32()?, buf_u64()?);
+    let (s1, s2, t1, t2) = (b1()?, b2()?, b1()?, b2()?);
     let [nx, ny, nz] = l.image_dims;
     let k1 = ocl::Kernel::builder()
         .program(program)

@@ -214,17 +214,13 @@ fn window_sum_u64(a: &[u64], dims: [u32; 3], axis: usize, lo: isize, hi: isize) 
     out
 }
 
-/// Background removal (`remove_backg_3d`), on integer samples, exactly as `background.cl`.
-fn background(v: &Volume) -> Result<Voxels, FilterError> {
+/// Background removal (`remove_backg_3d`) exactly as `background.cl`: on integer samples with
+/// exact u64 window sums; on float channels with f32 sums in the kernel's order.
+fn background(v: &Volume) -> Voxels {
     let (raw, vscl): (Vec<u64>, f32) = match &v.voxels {
         Voxels::U8(d) => (d.iter().map(|&x| x as u64).collect(), 255.0),
         Voxels::U16(d) => (d.iter().map(|&x| x as u64).collect(), 65535.0),
-        Voxels::F32(_) => {
-            return Err(FilterError::Unsupported {
-                filter: "background".into(),
-                what: "float channels (its window sums are exact integer sums); convert the channel to 16-bit first".into(),
-            })
-        }
+        Voxels::F32(_) => return background_float(v),
     };
     let dims = v.dims;
     let [(xl, xh), (yl, yh), (zl, zh)] = super::builtin::BACKGROUND_WINDOW;
@@ -235,20 +231,57 @@ fn background(v: &Volume) -> Result<Voxels, FilterError> {
     s2 = window_sum_u64(&s2, dims, 1, yl, yh);
     s1 = window_sum_u64(&s1, dims, 2, zl, zh);
     s2 = window_sum_u64(&s2, dims, 2, zl, zh);
+    let n = super::builtin::BACKGROUND_N;
     let r: Vec<f32> = (0..raw.len())
         .into_par_iter()
-        .map(|i| background_voxel(raw[i] as f32, s1[i], s2[i], vscl))
+        .map(|i| {
+            let (a1, a2) = (s1[i], s2[i]);
+            let mean = a1 as f32 / n as f32;
+            // n² · variance, exact in integers.
+            let sd = ((n * a2 - a1 * a1) as f32).sqrt() / n as f32;
+            background_voxel(raw[i] as f32, mean, sd, vscl)
+        })
         .collect();
-    Ok(store_like(&v.voxels, r, vscl))
+    store_like(&v.voxels, r, vscl)
 }
 
-/// The per-voxel rule of `remove_backg_3d` on exact window sums (see `background.cl`).
-pub(crate) fn background_voxel(c: f32, s1: u64, s2: u64, vscl: f32) -> f32 {
-    use super::builtin::{BACKGROUND_GTH, BACKGROUND_GTH2, BACKGROUND_N, BACKGROUND_VTH};
-    let n = BACKGROUND_N as f32;
-    let mean = s1 as f32 / n;
-    let d = BACKGROUND_N * s2 - s1 * s1;
-    let sd = (d as f32).sqrt() / n;
+/// Float channels: the window sums in f32, each pass summed in offset order from 0, as the
+/// kernels do, so both backends round identically.
+fn background_float(v: &Volume) -> Voxels {
+    let dims = v.dims;
+    let (a, vscl) = samples_as_f32(v);
+    let [(xl, xh), (yl, yh), (zl, zh)] = super::builtin::BACKGROUND_WINDOW;
+    let ones =
+        |lo: isize, hi: isize| -> Vec<(isize, f32)> { (lo..=hi).map(|o| (o, 1.0)).collect() };
+    let (tx, ty, tz) = (ones(xl, xh), ones(yl, yh), ones(zl, zh));
+    let sq: Vec<f32> = a.par_iter().map(|&x| x * x).collect();
+    let s1 = sep_sum(
+        &sep_sum(&sep_sum(&a, dims, 0, &tx), dims, 1, &ty),
+        dims,
+        2,
+        &tz,
+    );
+    let s2 = sep_sum(
+        &sep_sum(&sep_sum(&sq, dims, 0, &tx), dims, 1, &ty),
+        dims,
+        2,
+        &tz,
+    );
+    let n = super::builtin::BACKGROUND_N as f32;
+    let r: Vec<f32> = (0..a.len())
+        .into_par_iter()
+        .map(|i| {
+            let mean = s1[i] / n;
+            let sd = (s2[i] / n - mean * mean).max(0.0).sqrt();
+            background_voxel(a[i], mean, sd, vscl)
+        })
+        .collect();
+    store_like(&v.voxels, r, vscl)
+}
+
+/// The per-voxel rule of `remove_backg_3d`, from the window's mean and σ.
+pub(crate) fn background_voxel(c: f32, mean: f32, sd: f32, vscl: f32) -> f32 {
+    use super::builtin::{BACKGROUND_GTH, BACKGROUND_GTH2, BACKGROUND_VTH};
     let mut r = if sd < BACKGROUND_VTH * vscl || c - mean < BACKGROUND_GTH * sd {
         0.0
     } else {
@@ -313,7 +346,7 @@ pub fn run_builtin(filter: BuiltinFilter, v: &Volume) -> Result<Voxels, FilterEr
                 })
                 .collect()
         }
-        BuiltinFilter::Background => return background(v),
+        BuiltinFilter::Background => return Ok(background(v)),
     };
     Ok(store_like(&v.voxels, r, vscl))
 }
