@@ -3,6 +3,7 @@
 //! ```sh
 //! FLUORENDER_PYTHON=/path/to/venv/bin/python cargo run --release --example bench_filters -- \
 //!     [--size 256] [--reps 2] [--out target/bench-filters] [--filters box,gauss,...]
+//! cargo run --release --example bench_filters -- --replot filters.json   # redraw filters.svg
 //! ```
 //!
 //! Prints a table and writes `filters.json` and `filters.svg` into the output folder.
@@ -23,6 +24,14 @@ fn main() -> anyhow::Result<()> {
             "--size" => opts.dims = [value()?.parse()?; 3],
             "--reps" => opts.reps = value()?.parse()?,
             "--out" => opts.out_dir = value()?.into(),
+            "--replot" => {
+                let json = std::path::PathBuf::from(value()?);
+                let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json)?)?;
+                let svg = json.with_extension("svg");
+                bench::chart(&r, &svg).map_err(|e| anyhow::anyhow!("{}: {e}", svg.display()))?;
+                println!("wrote {}", svg.display());
+                return Ok(());
+            }
             "--filters" => {
                 opts.filters = value()?
                     .split(',')

@@ -454,7 +454,8 @@ pub fn chart(result: &Value, path: &Path) -> Result<(), String> {
             }))
             .map_err(|x| x.to_string())?;
         } else {
-            let top = (max_v * 2.0).max(10.0);
+            // Head room above the bars for the legend.
+            let top = (max_v * 12.0).max(10.0);
             let mut ch = b
                 .build_cartesian_2d(-0.5f64..(n - 0.5), (1.0f64..top).log_scale())
                 .map_err(|x| x.to_string())?;
@@ -475,6 +476,7 @@ pub fn chart(result: &Value, path: &Path) -> Result<(), String> {
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
             }
             ch.configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .draw()
