@@ -543,3 +543,24 @@ fn the_benchmark_writes_json_and_a_chart() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("filters.json")).unwrap()).unwrap();
     assert_eq!(json["suite"], "filters");
 }
+
+#[test]
+fn a_brick_beyond_the_devices_image_limit_is_an_out_of_resources_error() {
+    let Some((cl, assets)) = cl() else { return };
+    // One row one voxel longer than the largest 3-D image, as a single brick.
+    let w = cl.device.info.image3d_max[0] as u32 + 1;
+    let vol = Volume::new("long", [w, 1, 1], Voxels::U8(vec![1; w as usize])).unwrap();
+    let err = filter_volume(
+        Some(&cl),
+        &assets,
+        &vol,
+        &user("identity.cl"),
+        &opts(w.next_power_of_two()),
+    )
+    .expect_err("too large for one image");
+    assert!(matches!(err, FilterError::OutOfResources { .. }), "{err}");
+    assert!(err.to_string().contains("smaller --brick-size"), "{err}");
+    // Smaller bricks run.
+    let ok = filter_volume(Some(&cl), &assets, &vol, &user("identity.cl"), &opts(256)).unwrap();
+    assert_eq!(ok.volume.voxels, vol.voxels);
+}
