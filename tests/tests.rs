@@ -15,6 +15,10 @@ mod bench;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/filter_cli.rs"]
+mod filter_cli;
+#[path = "it/filters.rs"]
+mod filters;
 #[path = "it/golden.rs"]
 mod golden;
 #[path = "it/io_bad.rs"]
