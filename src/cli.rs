@@ -210,6 +210,16 @@ pub struct DoctorArgs {
 /// the image (divide by the 4th component; origin top-left, y down).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
+    /// Volume files to render (every channel of each; TIFF, OME-TIFF, ImageJ, NRRD, `_T` sequences).
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Time point of the inputs (0-based).
+    #[arg(long, default_value_t = 0, value_name = "T")]
+    pub time: usize,
+    /// Also write the RGBA32F output buffer (before the view's adjustment, top row first) as a
+    /// 4-channel float TIFF, for quantitative checks.
+    #[arg(long, value_name = "OUT.tif")]
+    pub float: Option<PathBuf>,
     /// Render the embedded demo atlas (procedural clonal units in a 256×256×128 brain); the
     /// optional value is the number of channels (default 96).
     #[arg(long, num_args = 0..=1, default_missing_value = "96", value_name = "N")]

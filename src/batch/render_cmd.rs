@@ -9,6 +9,7 @@ use crate::render::volume_renderer::{FrameStats, RendererSettings, VolumeRendere
 use crate::scene::{ColorMode, Scene};
 use crate::volume::demo::DemoAtlas;
 use anyhow::Context as _;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// What `render` did, as printed with `--json`.
@@ -57,14 +58,72 @@ pub struct ChannelMatrix {
     pub matrix: [f64; 16],
 }
 
-fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
-    let n = args.demo.ok_or_else(|| {
-        UsageError("nothing to render: give --demo (file inputs arrive with the readers)".into())
-    })?;
-    if !(1..=1024).contains(&n) {
-        return Err(UsageError(format!("--demo {n} is outside 1..=1024 channels")).into());
+/// FluoRender's default colours: one channel white, three red/green/blue, otherwise hues
+/// spread by the golden angle.
+fn default_color(i: usize, n: usize) -> [f64; 3] {
+    match (n, i) {
+        (1, _) => [1.0; 3],
+        (3, 0) => [1.0, 0.0, 0.0],
+        (3, 1) => [0.0, 1.0, 0.0],
+        (3, 2) => [0.0, 0.0, 1.0],
+        _ => crate::scene::settings::hsv_to_rgb(
+            (i as f64 * 222.492_235_949_962_15) % 360.0,
+            0.8,
+            1.0,
+        ),
     }
-    let mut scene = Scene::demo(&DemoAtlas::with_channels(n));
+}
+
+/// The channels of `inputs` (headers read now, voxels when drawn).
+fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scene> {
+    let mut sources = Vec::new();
+    for path in inputs {
+        let ds = Arc::new(crate::io::open(path)?);
+        if time >= ds.info.time_points.max(1) {
+            return Err(UsageError(format!(
+                "--time {time}: {} has {} time point(s)",
+                path.display(),
+                ds.info.time_points
+            ))
+            .into());
+        }
+        for c in 0..ds.info.channels.len() {
+            let name = ds.info.channels[c].name.clone();
+            sources.push((
+                name,
+                crate::io::scene_source::LazyChannel::new(ds.clone(), c, time),
+            ));
+        }
+    }
+    let n = sources.len();
+    let channels = sources
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, src))| crate::scene::SceneChannel {
+            name,
+            source: Arc::new(src),
+            settings: crate::scene::ChannelSettings::with_color(default_color(i, n)),
+        })
+        .collect();
+    Ok(Scene::new(channels))
+}
+
+fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
+    let mut scene = match (args.demo, args.inputs.is_empty()) {
+        (Some(_), false) => {
+            return Err(UsageError("give either --demo or input files, not both".into()).into());
+        }
+        (Some(n), true) => {
+            if !(1..=1024).contains(&n) {
+                return Err(UsageError(format!("--demo {n} is outside 1..=1024 channels")).into());
+            }
+            Scene::demo(&DemoAtlas::with_channels(n))
+        }
+        (None, false) => file_scene(&args.inputs, args.time)?,
+        (None, true) => {
+            return Err(UsageError("nothing to render: give input files or --demo".into()).into())
+        }
+    };
     apply_view_flags(&mut scene, args)?;
     Ok(scene)
 }
@@ -276,6 +335,9 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
         let drawn = draw(&gpu, &mut r, &scene, budget)?;
         let px = r.base().read_rgba_f32();
         let rgba = image_out::premultiplied_to_rgba8(&px, w, h, [0.0; 3]);
+        if let Some(path) = &args.float {
+            write_float(path, &r.output().read_rgba_f32(), w, h)?;
+        }
         (rgba, summary(&gpu, args, &scene, scene_ms, &drawn))
     };
     let oh = summary.size[1].min((rgba.len() / 4) as u32 / summary.size[0].max(1));
@@ -285,6 +347,28 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
     } else {
         print_summary(&summary);
     }
+    Ok(())
+}
+
+/// Writes RGBA f32 pixels (bottom row first, as GL reads) as a 4-channel float TIFF, top row
+/// first, channels R, G, B, A.
+fn write_float(path: &std::path::Path, px: &[f32], w: u32, h: u32) -> anyhow::Result<()> {
+    let plane = |c: usize| -> anyhow::Result<crate::volume::Volume> {
+        let mut v = Vec::with_capacity((w * h) as usize);
+        for y in (0..h as usize).rev() {
+            for x in 0..w as usize {
+                v.push(px[(y * w as usize + x) * 4 + c]);
+            }
+        }
+        Ok(crate::volume::Volume::new(
+            ["R", "G", "B", "A"][c],
+            [w, h, 1],
+            crate::volume::Voxels::F32(v),
+        )?)
+    };
+    let planes = [plane(0)?, plane(1)?, plane(2)?, plane(3)?];
+    let refs: Vec<&crate::volume::Volume> = planes.iter().collect();
+    crate::io::write_channels(path, &refs, crate::io::WriteOptions::default())?;
     Ok(())
 }
 

@@ -27,6 +27,7 @@
 
 pub mod bench;
 pub mod nrrd;
+pub mod scene_source;
 pub mod sequence;
 pub mod source;
 pub mod tiff;

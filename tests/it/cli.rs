@@ -240,3 +240,57 @@ fn render_demo_is_identical_on_osmesa_and_egl() {
     );
     let _ = in_ci();
 }
+
+#[test]
+fn render_real_file_and_float_output() {
+    let data =
+        crate::support::repo().join("../shared/data/real/neubias/xyzc_16bit__dna_conf_wf.tif");
+    if !data.exists() {
+        eprintln!("SKIP: {} absent (shared test data)", data.display());
+        return;
+    }
+    let dir = scratch("render_file");
+    let png = dir.join("nuc.png");
+    let tif = dir.join("nuc_float.tif");
+    let o = run(
+        &[
+            "render",
+            data.to_str().unwrap(),
+            "--size",
+            "64x64",
+            "--sample-rate",
+            "1",
+            "-o",
+            png.to_str().unwrap(),
+            "--float",
+            tif.to_str().unwrap(),
+            "--json",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["channels"], 2, "two channels of the hyperstack");
+    // The float output is a readable 4-channel 64×64 TIFF whose alpha is where the nucleus is.
+    let alpha = fluorender::io::read_volume(&tif, Some(3), None).unwrap();
+    assert_eq!(alpha.dims, [64, 64, 1]);
+    let fluorender::volume::Voxels::F32(a) = &alpha.voxels else {
+        panic!("float expected")
+    };
+    let centre = a[32 * 64 + 32];
+    let corner = a[0];
+    assert!(
+        centre > 0.05 && corner == 0.0,
+        "alpha centre {centre}, corner {corner}"
+    );
+    // Both inputs and --demo is a usage error; a missing file a runtime error naming it.
+    assert_eq!(
+        run(&["render", "--demo", data.to_str().unwrap()], &[])
+            .status
+            .code(),
+        Some(2)
+    );
+    let o = run(&["render", "/nonexistent/x.tif"], &[]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/x.tif"));
+}
