@@ -184,6 +184,11 @@ pub struct BenchArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Python with the peer tools (see `benches/peers/setup`); default
+    /// `benches/peers/.venv/bin/python` when it exists, else `python3`. Peers that are missing
+    /// are reported as missing.
+    #[arg(long, env = "FLUORENDER_PYTHON", value_name = "PATH")]
+    pub python: Option<PathBuf>,
 }
 
 /// `doctor` options.

@@ -29,7 +29,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 backend
             };
-            let r = crate::bench::run(a.suite, a.quick, &a.out, backend, &assets)?;
+            let r = crate::bench::run(
+                a.suite,
+                a.quick,
+                &a.out,
+                backend,
+                &assets,
+                a.python.as_deref(),
+            )?;
             println!(
                 "wrote {} and {}",
                 a.out.join("results.json").display(),

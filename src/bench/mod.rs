@@ -14,6 +14,10 @@ use std::path::Path;
 pub enum Suite {
     /// The slice renderer: frame time vs channels, error vs sample rate, llvmpipe ceiling.
     Render,
+    /// Volume file loading (MB/s) against tifffile / pynrrd.
+    Io,
+    /// Built-in filters on OpenCL and Rust (and scipy.ndimage), ms and error.
+    Filters,
     /// Every suite.
     All,
 }
@@ -69,6 +73,19 @@ pub fn now_iso8601() -> String {
     format!("{y:04}-{mo:02}-{d:02}T{h:02}:{m:02}:{s:02}Z")
 }
 
+/// The Python that has the peer tools: `explicit`, else `benches/peers/.venv/bin/python` when it
+/// exists, else `python3`.
+pub fn peer_python(explicit: Option<&Path>) -> std::path::PathBuf {
+    if let Some(p) = explicit {
+        return p.to_path_buf();
+    }
+    let venv = Path::new("benches/peers/.venv/bin/python");
+    if venv.exists() {
+        return venv.to_path_buf();
+    }
+    "python3".into()
+}
+
 /// Runs the suites and writes `out/results.json`, the charts and `out/index.html`.
 pub fn run(
     suite: Suite,
@@ -76,7 +93,9 @@ pub fn run(
     out: &Path,
     gl: crate::gpu::GlBackend,
     assets: &Assets,
+    python: Option<&Path>,
 ) -> anyhow::Result<Value> {
+    let python = peer_python(python);
     std::fs::create_dir_all(out).map_err(|e| {
         anyhow::anyhow!(
             "cannot create {}: {e}; check the path is writable",
@@ -90,11 +109,22 @@ pub fn run(
         suites.insert("render".into(), v);
         report.push(html);
     }
+    if matches!(suite, Suite::Io | Suite::All) {
+        let (v, html) = io_suite(quick, out, &python)?;
+        suites.insert("io".into(), v);
+        report.push(html);
+    }
+    if matches!(suite, Suite::Filters | Suite::All) {
+        let (v, html) = filters_suite(quick, out, assets, &python)?;
+        suites.insert("filters".into(), v);
+        report.push(html);
+    }
     let results = json!({
         "schema": 1,
         "date": now_iso8601(),
         "quick": quick,
         "machine": machine(),
+        "peer_python": python.display().to_string(),
         "suites": suites,
     });
     let path = out.join("results.json");
@@ -115,6 +145,101 @@ pub fn run(
     let ip = out.join("index.html");
     std::fs::write(&ip, html).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", ip.display()))?;
     Ok(results)
+}
+
+fn io_suite(quick: bool, out: &Path, python: &Path) -> anyhow::Result<(Value, String)> {
+    let opts = crate::io::bench::BenchOptions {
+        dir: out.join("io-scratch"),
+        dims: if quick {
+            [256, 256, 16]
+        } else {
+            [1024, 1024, 32]
+        },
+        repeats: if quick { 1 } else { 3 },
+        python: Some(python.display().to_string()),
+    };
+    let v = crate::io::bench::io_benchmark(&opts)?;
+    let _ = std::fs::remove_dir_all(&opts.dir);
+    let cases = v["cases"].as_array().cloned().unwrap_or_default();
+    let ours: Vec<(f64, f64)> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            (
+                (i + 1) as f64,
+                c["fluorender"]["mb_s"].as_f64().unwrap_or(f64::NAN),
+            )
+        })
+        .collect();
+    let peer: Vec<(f64, f64)> = cases
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| c["python"]["mb_s"].as_f64().map(|m| ((i + 1) as f64, m)))
+        .collect();
+    let mut series = vec![crate::chart::Series {
+        name: "fluorender".into(),
+        points: ours,
+    }];
+    if !peer.is_empty() {
+        series.push(crate::chart::Series {
+            name: "tifffile / pynrrd".into(),
+            points: peer,
+        });
+    }
+    crate::chart::line_chart(
+        &out.join("io_load.svg"),
+        "Load throughput per case (1 tiff-none, 2 tiff-lzw, 3 tiff-deflate, 4 nrrd-gzip)",
+        ("case", crate::chart::Scale::Linear),
+        ("MB/s", crate::chart::Scale::Log),
+        &series,
+    )?;
+    let rows: Vec<Vec<String>> = cases
+        .iter()
+        .map(|c| {
+            vec![
+                c["case"].as_str().unwrap_or("").to_string(),
+                format!("{:.0}", c["fluorender"]["mb_s"].as_f64().unwrap_or(0.0)),
+                c["python"]["mb_s"]
+                    .as_f64()
+                    .map(|m| format!("{m:.0}"))
+                    .unwrap_or_else(|| "missing".into()),
+                c["speedup"]
+                    .as_f64()
+                    .map(|r| format!("{r:.2}×"))
+                    .unwrap_or_else(|| "–".into()),
+            ]
+        })
+        .collect();
+    let html = format!(
+        "<h2>Loading</h2><p>{:?} u16 synthetic volume.</p>{}<p><img src=io_load.svg></p>",
+        opts.dims,
+        html_table(&["case", "fluorender MB/s", "peer MB/s", "ratio"], &rows)
+    );
+    Ok((v, html))
+}
+
+fn filters_suite(
+    quick: bool,
+    out: &Path,
+    assets: &Assets,
+    python: &Path,
+) -> anyhow::Result<(Value, String)> {
+    let cl = crate::compute::open(None, assets)?;
+    let opts = crate::compute::filter::bench::BenchOptions {
+        dims: if quick { [48; 3] } else { [256; 3] },
+        reps: if quick { 1 } else { 2 },
+        out_dir: out.to_path_buf(),
+        python: Some(python.to_path_buf()),
+        ..Default::default()
+    };
+    let v = crate::compute::filter::bench::run(cl.as_ref(), assets, &opts)?;
+    let html = format!(
+        "<h2>Filters</h2><p>{:?} u8 and u16, OpenCL on {}, Rust, scipy.ndimage where available.</p>\
+         <p><img src=filters.svg></p>",
+        opts.dims,
+        cl.as_ref().map(|c| c.device_name().to_string()).unwrap_or_else(|| "no OpenCL device".into())
+    );
+    Ok((v, html))
 }
 
 /// Renders a table as HTML.
