@@ -260,6 +260,12 @@ pub struct RenderArgs {
     /// monochrome, high-key, low-key, transparency (by intensity).
     #[arg(long, value_parser = parse_colormap, value_name = "NAME")]
     pub colormap: Option<u32>,
+    /// Screen-space shadows on every channel (FluoRender's shadow; intensity 0.5 unless given).
+    #[arg(long, num_args = 0..=1, default_missing_value = "0.5", value_name = "INTENSITY")]
+    pub shadow: Option<f64>,
+    /// Shading on every channel (FluoRender 2.34's lighting).
+    #[arg(long)]
+    pub shading: bool,
     /// Sample rate of every channel (default 2; slices per voxel diagonal, before FluoRender's
     /// data-size multipliers).
     #[arg(long, value_name = "R")]

@@ -193,6 +193,19 @@ void main() {
     }
 #endif
 
+#ifdef DEPTH_ACC
+    // Depth accumulation for screen-space effects (VOL_RASTER_BLEND_DMAP, §2.9), drawn in a pass
+    // of its own with additive blending: (curz, 1)·w_d·w_a; r/g is the weighted mean depth.
+    {
+        float curz = (loc8.y - abs(v_eye.z / v_eye.w)) / (loc8.y - loc8.z);
+        float w_a = alpha * loc18.x;
+        float w_t = 0.3 * loc3.z;
+        w_a = w_a > w_t ? w_a : w_t * smoothstep(0.1 * w_t, w_t, w_a);
+        float w_d = pow(1.0 - curz, 3.0);
+        frag_color = vec4(curz * w_d * w_a, w_d * w_a, 0.0, 0.0);
+        return;
+    }
+#endif
 #ifdef SOLID
     frag_color = c;
 #else

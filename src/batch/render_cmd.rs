@@ -162,6 +162,13 @@ fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> 
         if let Some(a) = args.alpha {
             s.alpha = a.clamp(0.0, 1.0);
         }
+        if let Some(i) = args.shadow {
+            s.shadow = true;
+            s.shadow_intensity = i.clamp(0.0, 1.0);
+        }
+        if args.shading {
+            s.shading = true;
+        }
         if let Some(c) = args.colormap {
             s.main_mode = ColorMode::Colormap;
             s.colormap = c;

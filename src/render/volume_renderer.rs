@@ -24,6 +24,11 @@
 //! into the full-size channel buffer (FluoRender's separate blend buffer at a zoom-dependent
 //! scale and its Lanczos resampling are not used).
 //!
+//! Screen-space shadows (§2.9) accumulate weighted depth in a second pass over the same slices
+//! (GL 3.3 has no per-attachment blending), then FluoRender's depth-gradient and
+//! gradient-to-shadow passes darken the channel buffer. The shadow pass skips the centre tap,
+//! whose direction FluoRender normalises from a zero vector.
+//!
 //! MIP with a colormap uses FluoRender's float encoding (§2.10): the slices write
 //! `(256.3·tf+cm, 1053.1·tf+cm, tf, tf)` under MAX and a decode pass colours the result.
 
@@ -74,6 +79,8 @@ pub struct VolumeShaderKey {
     pub main_component: bool,
     /// Mask colour mode is component.
     pub mask_component: bool,
+    /// The depth-accumulation pass of screen-space shadows (§2.9).
+    pub depth_acc: bool,
 }
 
 impl VolumeShaderKey {
@@ -98,6 +105,7 @@ impl VolumeShaderKey {
         flag(self.label, "USE_LABEL");
         flag(self.main_component, "MAIN_COMPONENT");
         flag(self.mask_component, "MASK_COMPONENT");
+        flag(self.depth_acc, "DEPTH_ACC");
         d.push(("COLORMAP_ID".into(), self.colormap.to_string()));
         d.push(("COLORMAP_PROJ".into(), self.colormap_proj.to_string()));
         d
@@ -140,6 +148,7 @@ impl VolumeShaderKey {
                 label: false,
                 main_component: false,
                 mask_component: false,
+                depth_acc: false,
             },
         ];
         for colormap in 0..=8 {
@@ -179,6 +188,7 @@ impl Default for VolumeShaderKey {
             label: false,
             main_component: false,
             mask_component: false,
+            depth_acc: false,
         }
     }
 }
@@ -294,11 +304,16 @@ pub struct VolumeRenderer {
     to_output: Program,
     to_base: Program,
     copy: Program,
+    depth_to_gradient: Program,
+    gradient_to_shadow: Program,
     slice_vbo: Buffer,
     slice_vao: VertexArray,
     quad: VertexArray,
     chan: Framebuffer,
     chan_decoded: Framebuffer,
+    depth: Framebuffer,
+    gradient: Framebuffer,
+    fx: Framebuffer,
     output: Framebuffer,
     temp: Framebuffer,
     base: Framebuffer,
@@ -342,6 +357,8 @@ impl VolumeRenderer {
             to_output: full("compose/channel_to_output.frag")?,
             to_base: full("compose/output_to_base.frag")?,
             copy: full("util/copy.frag")?,
+            depth_to_gradient: full("compose/depth_to_gradient.frag")?,
+            gradient_to_shadow: full("compose/gradient_to_shadow.frag")?,
             slice_vbo,
             slice_vao,
             quad: VertexArray::empty(gl)?,
@@ -352,6 +369,9 @@ impl VolumeRenderer {
                 h,
                 "decoded MIP channel buffer",
             )?,
+            depth: Framebuffer::new_rgba32f(gl, w, h, "depth accumulation buffer")?,
+            gradient: Framebuffer::new_rgba32f_mipmapped(gl, w, h, "depth gradient buffer")?,
+            fx: Framebuffer::new_rgba32f(gl, w, h, "shadow buffer")?,
             output: Framebuffer::new_rgba32f(gl, w, h, "output buffer")?,
             temp: Framebuffer::new_rgba32f(gl, w, h, "temporary buffer")?,
             base: Framebuffer::new_rgba32f(gl, w, h, "base buffer")?,
@@ -451,6 +471,8 @@ impl VolumeRenderer {
                 let unit = p.units[p.unit].clone();
                 if !p.started {
                     self.chan.bind();
+                    gpu.clear_color([0.0; 4]);
+                    self.depth.bind();
                     gpu.clear_color([0.0; 4]);
                     let quota = if self.settings.interactive {
                         let total = self.layout_len(scene, &unit) * p.units.len();
@@ -658,6 +680,7 @@ impl VolumeRenderer {
             label: scene.labels.contains_key(&c) && (u.main_component || u.mask_component),
             main_component: u.main_component,
             mask_component: u.mask_component,
+            depth_acc: false,
         }
     }
 
@@ -867,6 +890,21 @@ impl VolumeRenderer {
                 .draw(glow::TRIANGLES, 0, (verts.len() / 6) as i32);
             stats.slices += slices.len();
             stats.fragments += frags as u64;
+            if scene.channels[*c].settings.shadow {
+                // The same slices once more, accumulating weighted depth for the shadow (§2.9).
+                let key = VolumeShaderKey {
+                    depth_acc: true,
+                    ..Self::channel_key(scene, *c, u)
+                };
+                let dp = self.program_for(gpu, key)?;
+                self.depth.bind();
+                gpu.set_blend(Some(Blend::ADD));
+                self.set_channel_uniforms(&dp, scene, *c, u, g);
+                self.bind_brick(gpu, &dp, scene, *c, b, u)?;
+                self.slice_vao
+                    .draw(glow::TRIANGLES, 0, (verts.len() / 6) as i32);
+                stats.fragments += frags as u64;
+            }
         } else {
             // Depth mode: each slice of this brick, for each channel in turn (§2.13).
             for &(start, count) in &ranges {
@@ -896,6 +934,9 @@ impl VolumeRenderer {
         };
         let tone = scene.channels[c].settings.tone;
         let (u, _) = self.uniforms(scene, c);
+        if matches!(unit.kind, UnitKind::Single(_)) && scene.channels[c].settings.shadow {
+            self.apply_shadow(gpu, scene, c);
+        }
         let mip_cmap = scene.channels[c].settings.render_mode == RenderMode::Mip && u.main_colormap;
         if mip_cmap {
             // Decode the colormapped MIP into the second channel buffer.
@@ -944,6 +985,54 @@ impl VolumeRenderer {
         src.color.bind(0);
         self.quad.draw(glow::TRIANGLES, 0, 3);
         Ok(())
+    }
+
+    /// Screen-space shadow (§2.9): depth gradient → mip pyramid → shadow factor → multiplied
+    /// into the channel buffer (blend DST_COLOR, ZERO).
+    fn apply_shadow(&self, gpu: &GpuContext, scene: &Scene, c: usize) {
+        let [w, h] = self.size;
+        let texel = [1.0 / w as f32, 1.0 / h as f32];
+        let zoom = scene.camera.scale as f32;
+        gpu.set_blend(None);
+        self.gradient.bind();
+        let p = &self.depth_to_gradient;
+        p.use_program();
+        p.set_i32("tex0", 0);
+        p.set_vec4("loc0", [texel[0], texel[1], zoom.max(1.0), 0.0]);
+        p.set_vec4(
+            "loc1",
+            [
+                std::f32::consts::FRAC_1_SQRT_2,
+                -std::f32::consts::FRAC_1_SQRT_2,
+                0.0,
+                0.0,
+            ],
+        );
+        self.depth.color.bind(0);
+        self.quad.draw(glow::TRIANGLES, 0, 3);
+        self.gradient.generate_mipmaps();
+        self.fx.bind();
+        let s = &self.gradient_to_shadow;
+        s.use_program();
+        s.set_i32("tex0", 0);
+        s.set_i32("tex1", 1);
+        s.set_vec4("loc0", [texel[0], texel[1], zoom, 0.0]);
+        let darkness = scene.channels[c].settings.shadow_intensity.max(0.0).sqrt() as f32;
+        s.set_vec4("loc1", [darkness, 0.0, 0.0, 0.0]);
+        self.gradient.color.bind(0);
+        self.chan.color.bind(1);
+        self.quad.draw(glow::TRIANGLES, 0, 3);
+        // Multiply the channel buffer by the shadow factor.
+        self.chan.bind();
+        gpu.set_blend(Some(Blend {
+            equation: glow::FUNC_ADD,
+            src: glow::DST_COLOR,
+            dst: glow::ZERO,
+        }));
+        self.copy.use_program();
+        self.copy.set_i32("tex0", 0);
+        self.fx.color.bind(0);
+        self.quad.draw(glow::TRIANGLES, 0, 3);
     }
 
     fn compose_base(&self, gpu: &GpuContext, scene: &Scene) {

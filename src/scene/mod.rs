@@ -204,8 +204,10 @@ pub struct Group {
     pub channels: Vec<usize>,
     /// How its channels combine.
     pub mix: MixMode,
-    /// Group-level 2-D adjustment (applied with the channels' in FluoRender 2.34's group sync;
-    /// here: multiplied into each channel's, see `render`).
+    /// Group-level 2-D adjustment. As in FluoRender 2.34, setting a group's gamma, brightness or
+    /// equalization sets it on every channel of the group ([`Scene::set_group_tone`]); the
+    /// renderer reads the channels'. A depth-mixed group is adjusted once, with its first
+    /// channel's values (§2.13).
     pub tone: ToneMap,
     /// Whether it is drawn.
     pub visible: bool,
@@ -253,6 +255,18 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Sets group `g`'s 2-D adjustment and, as FluoRender syncs it, every channel's in the group.
+    pub fn set_group_tone(&mut self, g: usize, tone: ToneMap) {
+        if let Some(group) = self.groups.get_mut(g) {
+            group.tone = tone;
+            for &c in &group.channels {
+                if let Some(ch) = self.channels.get_mut(c) {
+                    ch.settings.tone = tone;
+                }
+            }
+        }
+    }
+
     /// The embedded demo atlas as a scene: one channel per clonal unit, each its own colour,
     /// composite mixing, looked at from the default camera.
     pub fn demo(atlas: &crate::volume::demo::DemoAtlas) -> Self {

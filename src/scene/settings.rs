@@ -144,6 +144,10 @@ pub struct ChannelSettings {
     pub shading: bool,
     /// Shading strength and shine (HEAD model), default 1 / 1.
     pub shading_params: [f64; 2],
+    /// Screen-space shadow (§2.9) on.
+    pub shadow: bool,
+    /// Shadow intensity (`shadow_darkness`), default 0.5.
+    pub shadow_intensity: f64,
     /// FluoRender ≤ 2.24 material (ambient, diffuse, specular, shininess): when set, shading
     /// uses the paper-era model instead of HEAD's (projects saved by 2.24 and older).
     pub legacy_shading: Option<[f64; 4]>,
@@ -187,6 +191,8 @@ impl Default for ChannelSettings {
             shading: false,
             shading_params: [1.0, 1.0],
             legacy_shading: None,
+            shadow: false,
+            shadow_intensity: 0.5,
             main_mode: ColorMode::SingleColor,
             mask_mode: ColorMode::SingleColor,
             colormap: 0,

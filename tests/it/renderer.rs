@@ -517,3 +517,58 @@ fn component_colours_match_reference() {
         fluorender::render::transfer::label_color(2, 0)
     );
 }
+
+#[test]
+fn shadows_darken_behind_nearer_structures_only() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    // A bright ball in front of a wide dim slab: the slab around the ball's outline gets darker.
+    let dims = [32u32, 28, 20];
+    let mut v = vec![0u8; 32 * 28 * 20];
+    for z in 0..20u32 {
+        for y in 0..28u32 {
+            for x in 0..32u32 {
+                let i = ((z * 28 + y) * 32 + x) as usize;
+                if z < 6 {
+                    v[i] = 90; // slab at the back (the view looks down −Z: small z is far)
+                }
+                let d = ((x as f64 - 16.0).powi(2)
+                    + (y as f64 - 14.0).powi(2)
+                    + (z as f64 - 14.0).powi(2))
+                .sqrt();
+                if d < 5.0 {
+                    v[i] = 250;
+                }
+            }
+        }
+    }
+    let vol = Volume::new("slab", dims, Voxels::U8(v)).unwrap();
+    let mut s = Scene::new(vec![channel("slab", vol, [1.0; 3])]);
+    let plain = gl_render(&gpu, &s, settings(256));
+    s.channels[0].settings.shadow = true;
+    s.channels[0].settings.shadow_intensity = 1.0;
+    let shadowed = gl_render(&gpu, &s, settings(256));
+    let mut darker = 0;
+    for (a, b) in plain.chunks_exact(4).zip(shadowed.chunks_exact(4)) {
+        assert!(
+            b[0] <= a[0] + 1e-6,
+            "a shadow brightened a pixel: {} -> {}",
+            a[0],
+            b[0]
+        );
+        if b[0] < a[0] * 0.97 {
+            darker += 1;
+        }
+    }
+    assert!(darker > 20, "only {darker} pixels darkened");
+    // Empty pixels stay empty; the ball's centre (nothing in front of it) keeps most light.
+    assert_eq!(shadowed[0..4], plain[0..4]);
+    let c = ((H / 2 * W + W / 2) * 4) as usize;
+    assert!(
+        shadowed[c] > 0.5 * plain[c],
+        "ball centre {} vs {}",
+        shadowed[c],
+        plain[c]
+    );
+}
