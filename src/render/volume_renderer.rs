@@ -472,8 +472,12 @@ impl VolumeRenderer {
                 if !p.started {
                     self.chan.bind();
                     gpu.clear_color([0.0; 4]);
-                    self.depth.bind();
-                    gpu.clear_color([0.0; 4]);
+                    if let UnitKind::Single(c) = unit.kind {
+                        if scene.channels[c].settings.shadow {
+                            self.depth.bind();
+                            gpu.clear_color([0.0; 4]);
+                        }
+                    }
                     let quota = if self.settings.interactive {
                         let total = self.layout_len(scene, &unit) * p.units.len();
                         Some(
