@@ -4,6 +4,7 @@
 //! description and writes `results.json` and `index.html` (the report a reader opens).
 
 pub mod render;
+pub mod stability;
 
 use crate::assets::Assets;
 use serde_json::{json, Value};
@@ -119,6 +120,27 @@ pub fn run(
         suites.insert("filters".into(), v);
         report.push(html);
     }
+    // The stability table: every "where the method fails" case with its outcome.
+    let mut stability = Vec::new();
+    if matches!(suite, Suite::Render | Suite::All) {
+        let gpu = crate::gpu::GpuContext::headless(gl)?;
+        stability.extend(stability::render_cases(&gpu, assets));
+    }
+    let stab_rows: Vec<Vec<String>> = stability
+        .iter()
+        .map(|r| {
+            vec![
+                r.suite.clone(),
+                r.case.clone(),
+                r.outcome.clone(),
+                if r.ok { "ok".into() } else { "FAILS".into() },
+            ]
+        })
+        .collect();
+    report.push(format!(
+        "<h2>Where the methods fail</h2>{}",
+        html_table(&["suite", "case", "outcome", "as documented"], &stab_rows)
+    ));
     let results = json!({
         "schema": 1,
         "date": now_iso8601(),
@@ -126,6 +148,7 @@ pub fn run(
         "machine": machine(),
         "peer_python": python.display().to_string(),
         "suites": suites,
+        "stability": stability,
     });
     let path = out.join("results.json");
     std::fs::write(&path, serde_json::to_string_pretty(&results)?)
