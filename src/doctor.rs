@@ -148,6 +148,15 @@ pub fn self_test(cl_selector: Option<&str>, assets: &crate::assets::Assets) -> S
     let run = move || -> anyhow::Result<crate::compute::selftest::SelfTestReport> {
         let gpu = GpuContext::headless(GlBackend::Auto)?;
         let cl = compute::open(sel.as_deref(), &assets)?;
+        // Where the device lists cl_khr_gl_sharing and the GL context can be shared, test the
+        // sharing path (chosen at run time); otherwise the host copies.
+        if InteropPath::decide(cl.as_ref(), Some(&gpu)) == InteropPath::Shared {
+            if let (Some(c), Some(h)) = (cl.as_ref(), gpu.share_handles()) {
+                let shared =
+                    compute::ComputeContext::new_shared(c.device.clone(), &h, assets.clone())?;
+                return crate::compute::selftest::run_shared(&gpu, &shared, [96, 80, 48]);
+            }
+        }
         crate::compute::selftest::run(&gpu, cl.as_ref(), [96, 80, 48])
     };
     match std::thread::spawn(run).join() {

@@ -126,3 +126,34 @@ pub fn run(
         ok: mismatches == 0,
     })
 }
+
+/// The sharing path of the round trip: a GL 3-D texture wrapped as a CL image
+/// (`clCreateFromGLTexture`), acquired, read by the kernel, released; the result compared with
+/// the Rust reference. Only for a context made with [`ComputeContext::new_shared`], i.e. when
+/// the device lists `cl_khr_gl_sharing` (never on llvmpipe + PoCL).
+pub fn run_shared(
+    gpu: &GpuContext,
+    cl: &ComputeContext,
+    dims: [u32; 3],
+) -> anyhow::Result<SelfTestReport> {
+    let t0 = Instant::now();
+    let host = pattern(dims);
+    let tex = Texture3d::new(gpu.gl(), dims, TexFormat::R8, Some(&host))?;
+    tex.set_nearest(true);
+    gpu.finish();
+    let shared = bridge::SharedTexture::new(cl, &tex, false)?;
+    let image = shared.acquire(cl)?;
+    let out = invert_image(cl, image, dims);
+    shared.release(cl)?;
+    let out = out?;
+    let expected = invert_u8_reference(&host);
+    let mismatches = out.iter().zip(&expected).filter(|(a, b)| a != b).count();
+    Ok(SelfTestReport {
+        dims,
+        compute: super::Backend::Opencl,
+        interop: InteropPath::Shared,
+        mismatches,
+        total_ms: t0.elapsed().as_secs_f64() * 1e3,
+        ok: mismatches == 0,
+    })
+}
