@@ -6,7 +6,11 @@
 //! threshold, offset and brush parameter is expressed in.
 
 pub mod brick;
+pub mod dataset;
 pub mod demo;
+pub mod histogram;
+
+pub use dataset::{ChannelInfo, DatasetInfo};
 
 use serde::Serialize;
 
