@@ -75,6 +75,58 @@ pub enum Command {
     Info(InfoArgs),
     /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
     Convert(ConvertArgs),
+    /// Brush segmentation: apply a script of strokes drawn on a view, write the 3-D mask.
+    Segment(SegmentArgs),
+}
+
+/// `segment` options.
+///
+/// The strokes are in pixels of the image `render` would draw with the same `--size` and view
+/// flags (same camera). The script format is in README ("segment"). Prints a JSON summary.
+#[derive(Debug, Args)]
+pub struct SegmentArgs {
+    /// Volume files; their channels are listed in order (see `--channel`).
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Use the embedded demo atlas with N channels instead of files (default 8).
+    #[arg(long, num_args = 0..=1, default_missing_value = "8", value_name = "N")]
+    pub demo: Option<usize>,
+    /// The stroke script (JSON).
+    #[arg(long, value_name = "FILE.json")]
+    pub strokes: PathBuf,
+    /// The mask to write (.msk / .nrrd: 8-bit NRRD; .tif: 8-bit TIFF).
+    #[arg(short, long, value_name = "MASK")]
+    pub output: PathBuf,
+    /// Start from this mask instead of an empty one.
+    #[arg(long, value_name = "MASK")]
+    pub mask: Option<PathBuf>,
+    /// Also write the selection as a volume (data × mask), e.g. OUT.tif.
+    #[arg(long, value_name = "OUT")]
+    pub extract: Option<PathBuf>,
+    /// Also write the rest (data × (1 − mask)).
+    #[arg(long, value_name = "OUT")]
+    pub delete: Option<PathBuf>,
+    /// The channel to segment (index over all inputs' channels, 0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel: usize,
+    /// Compute backend; default the fastest measured on CPUs (rust), see README.
+    #[arg(long, value_enum, value_name = "opencl|rust")]
+    pub backend: Option<crate::compute::Backend>,
+    /// View size (as `render`).
+    #[arg(long, default_value = "512x512", value_parser = parse_size, value_name = "WxH")]
+    pub size: (u32, u32),
+    /// Object rotation in degrees (as `render`).
+    #[arg(long, default_value = "0,0,0", value_parser = parse_vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub rotate: [f64; 3],
+    /// Zoom factor (as `render`).
+    #[arg(long, default_value_t = 1.0, value_name = "F")]
+    pub zoom: f64,
+    /// Perspective projection (as `render`).
+    #[arg(long)]
+    pub persp: bool,
+    /// 3-D gamma of every channel (as `render`; the brush sees the display's transfer function).
+    #[arg(long, value_name = "G")]
+    pub gamma: Option<f64>,
 }
 
 /// `info` options.

@@ -15,6 +15,7 @@
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
 //! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
 //! | [`render`] | renderers over `gpu` | GL |
+//! | [`segment`] | brush strokes → 3-D mask (init, occlusion, diffusion), undo, extract | CL |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |
 //!
@@ -29,4 +30,5 @@ pub mod gpu;
 pub mod io;
 pub mod render;
 pub mod scene;
+pub mod segment;
 pub mod volume;

@@ -25,6 +25,8 @@ mod kernels;
 mod render_target;
 #[path = "it/renderer.rs"]
 mod renderer;
+#[path = "it/segment.rs"]
+mod segment;
 #[path = "it/shaders.rs"]
 mod shaders;
 #[path = "it/window.rs"]

@@ -6,6 +6,7 @@ mod convert_cmd;
 mod doctor_cmd;
 mod info_cmd;
 mod render_cmd;
+mod segment_cmd;
 
 use crate::assets::Assets;
 use crate::cli::{Cli, Command};
@@ -23,5 +24,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
         Command::Info(a) => info_cmd::run(a),
         Command::Convert(a) => convert_cmd::run(a),
+        Command::Segment(a) => segment_cmd::run(&cli, a, &assets),
     }
 }

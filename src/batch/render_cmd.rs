@@ -69,7 +69,7 @@ fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
-fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> {
+pub(crate) fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> {
     if !(args.zoom.is_finite() && args.zoom > 0.0) {
         return Err(UsageError(format!("--zoom {} must be a positive number", args.zoom)).into());
     }
