@@ -171,60 +171,79 @@ bool occluded(const Vol* v, long x, long y, long z) {
     return false;
 }
 
-uchar seed_value(const Vol* v, long x, long y, long z, uchar old) {
+// Per-voxel memo of the projection and the transfer function (as VoxelCache in field.rs).
+typedef struct {
+    int have_proj, in_view, have_tf;
+    float pv;
+    double px, py, t, g;
+} Cache;
+
+inline bool c_project(__global const double* P, __global const float* paint, long x, long y, long z, Cache* c) {
+    if (!c->have_proj) {
+        c->have_proj = 1;
+        c->in_view = project(P, paint, x, y, z, &c->pv, &c->px, &c->py);
+    }
+    return c->in_view;
+}
+
+inline double c_tf(const Vol* v, long x, long y, long z, Cache* c) {
+    if (!c->have_tf) {
+        c->have_tf = 1;
+        c->t = tf_voxel(v, x, y, z, &c->g);
+    }
+    return c->t;
+}
+
+uchar seed_value(const Vol* v, long x, long y, long z, uchar old, Cache* ca) {
     __global const double* P = v->P;
-    double g;
-    double c = tf_voxel(v, x, y, z, &g);
+    double c = c_tf(v, x, y, z, ca);
     if (P[34] < 0.5) return (c > 0.0 && c > P[29]) ? 255 : 0;
     if (c <= P[29]) return old;
     if (occluded(v, x, y, z)) return P[35] > 0.5 ? 0 : old;
     return 255;
 }
 
-uchar init_voxel(const Vol* v, __global const float* paint, long x, long y, long z, uchar old) {
+uchar init_voxel(const Vol* v, __global const float* paint, long x, long y, long z, uchar old,
+                 bool clip, Cache* ca) {
     __global const double* P = v->P;
     int mode = (int)P[33];
-    if (mode != 6 && clipped(P, unit_centre(P, x, y, z))) return old;
-    float pv;
-    double px, py;
-    double g;
+    if (mode != 6 && clip) return old;
     switch (mode) {
     case 6: return 0;
     case 7: return 255;
     case 0: return (uchar)(255 - old);
     case 5: {
-        double c = tf_voxel(v, x, y, z, &g);
+        double c = c_tf(v, x, y, z, ca);
         return (c > 0.0 && c > P[29]) ? 255 : 0;
     }
     case 4: return old;
-    case 3: return (project(P, paint, x, y, z, &pv, &px, &py) && pv >= 0.45f) ? 0 : old;
-    case 8: return (project(P, paint, x, y, z, &pv, &px, &py) && pv >= 0.95f) ? 255 : old;
+    case 3: return (c_project(P, paint, x, y, z, ca) && ca->pv >= 0.45f) ? 0 : old;
+    case 8: return (c_project(P, paint, x, y, z, ca) && ca->pv >= 0.95f) ? 255 : old;
     case 1:
     case 2:
-        if (project(P, paint, x, y, z, &pv, &px, &py) && pv >= 0.95f) return seed_value(v, x, y, z, old);
+        if (c_project(P, paint, x, y, z, ca) && ca->pv >= 0.95f) return seed_value(v, x, y, z, old, ca);
         return old;
     case 9:
-        if (P[52] >= 0.0 && project(P, paint, x, y, z, &pv, &px, &py)) {
-            double dx = px - P[50], dy = py - P[51];
-            if (sqrt(dx * dx + dy * dy) <= P[52]) return seed_value(v, x, y, z, old);
+        if (P[52] >= 0.0 && c_project(P, paint, x, y, z, ca)) {
+            double dx = ca->px - P[50], dy = ca->py - P[51];
+            if (sqrt(dx * dx + dy * dy) <= P[52]) return seed_value(v, x, y, z, old, ca);
         }
         return old;
     }
     return old;
 }
 
-double stop_voxel(const Vol* v, __global const float* paint, long x, long y, long z) {
+double stop_voxel(const Vol* v, __global const float* paint, long x, long y, long z, bool clip,
+                  Cache* ca) {
     __global const double* P = v->P;
     int mode = (int)P[33];
-    if (clipped(P, unit_centre(P, x, y, z))) return KEEP;
+    if (clip) return KEEP;
     if (mode != 5 && mode != 9) {
-        float pv;
-        double px, py;
-        if (!(project(P, paint, x, y, z, &pv, &px, &py) && pv >= 0.45f)) return KEEP;
+        if (!(c_project(P, paint, x, y, z, ca) && ca->pv >= 0.45f)) return KEEP;
     }
     if (mode == 3) return ZERO;
-    double g;
-    double c = tf_voxel(v, x, y, z, &g);
+    double c = c_tf(v, x, y, z, ca);
+    double g = ca->g;
     if (c == 0.0) return KEEP;
     double vx = min(c, 1.0), vy = g;
     double gmf = P[30], sf = P[31], st = P[32];
@@ -250,10 +269,12 @@ __kernel void brush_init(__global const SAMPLE_T* data, __global const double* P
     long lx = get_global_id(0), ly = get_global_id(1), lz = get_global_id(2);
     long x = wox + lx, y = woy + ly, z = woz + lz;
     long r = RIDX(x, y, z);
-    mask[r] = init_voxel(&v, paint, x, y, z, mask[r]);
+    Cache ca = { 0, 0, 0, 0.0f, 0.0, 0.0, 0.0, 0.0 };
+    bool clip = clipped(P, unit_centre(P, x, y, z));
+    mask[r] = init_voxel(&v, paint, x, y, z, mask[r], clip, &ca);
     if (do_stop) {
         long wi = (lz * (long)get_global_size(1) + ly) * (long)get_global_size(0) + lx;
-        stop[wi] = stop_voxel(&v, paint, x, y, z);
+        stop[wi] = stop_voxel(&v, paint, x, y, z, clip, &ca);
     }
 }
 

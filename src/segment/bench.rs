@@ -290,8 +290,8 @@ pub fn speed_benchmark(
     let p = s.stroke.points[0];
     // A short drag over the front sphere.
     s.stroke.points = vec![
-        StrokePoint { x: p.x - 15.0, ..p },
-        StrokePoint { x: p.x + 15.0, ..p },
+        StrokePoint { x: p.x - 8.0, ..p },
+        StrokePoint { x: p.x + 8.0, ..p },
     ];
     s.stroke.r1 = 10.0;
     s.stroke.r2 = 30.0;

@@ -4,7 +4,7 @@
 
 use super::paint::PaintBuffer;
 use super::{DerivedParams, SelectMode};
-use crate::render::transfer::{transfer, VolumeUniforms};
+use crate::render::transfer::VolumeUniforms;
 use crate::scene::{Camera, ChannelSettings};
 use crate::volume::{Volume, VoxelBox, Voxels};
 use glam::{DMat4, DVec4};
@@ -222,7 +222,7 @@ impl<'a> Field<'a> {
             0.0
         };
         let i = self.vol.index(x, y, z);
-        (transfer(self.tv(i), g, &self.u).0, g)
+        (tf(self.tv(i), g, &self.u), g)
     }
 
     /// The occlusion test of §4.5: `true` when a structure brighter than `max(ini, 0.01)`
@@ -260,7 +260,7 @@ impl<'a> Field<'a> {
             } else {
                 0.0
             };
-            let c = transfer(v, g, &self.u).0;
+            let c = tf(v, g, &self.u);
             if c > th && flag {
                 return true;
             }
@@ -271,16 +271,16 @@ impl<'a> Field<'a> {
         false
     }
 
-    fn seed_value(&self, x: u32, y: u32, z: u32, old: u8) -> u8 {
-        let (c, _) = self.tf_voxel(x, y, z);
+    fn seed_value(&self, x: u32, y: u32, z: u32, old: u8, c: &mut VoxelCache) -> u8 {
+        let (t, _) = c.tf(self, x, y, z);
         if !self.hidden_removal {
-            return if c > 0.0 && c > self.p.ini_thresh {
+            return if t > 0.0 && t > self.p.ini_thresh {
                 255
             } else {
                 0
             };
         }
-        if c <= self.p.ini_thresh {
+        if t <= self.p.ini_thresh {
             return old;
         }
         if self.occluded(x, y, z) {
@@ -292,8 +292,24 @@ impl<'a> Field<'a> {
 
     /// The init pass (§4.5) at one voxel of `work`, given its old mask value.
     pub fn init_voxel(&self, x: u32, y: u32, z: u32, old: u8) -> u8 {
-        let clip = self.mode != SelectMode::Clear && self.clipped(self.unit_centre(x, y, z));
-        if clip {
+        self.init_cached(x, y, z, old, &mut VoxelCache::default())
+    }
+
+    /// The init pass and the diffusion's stop value at one voxel, sharing the projection and
+    /// the transfer function (what the backends call).
+    pub fn init_and_stop(&self, x: u32, y: u32, z: u32, old: u8, want_stop: bool) -> (u8, f64) {
+        let mut c = VoxelCache::default();
+        let v = self.init_cached(x, y, z, old, &mut c);
+        let s = if want_stop {
+            self.stop_cached(x, y, z, &mut c)
+        } else {
+            KEEP
+        };
+        (v, s)
+    }
+
+    fn init_cached(&self, x: u32, y: u32, z: u32, old: u8, c: &mut VoxelCache) -> u8 {
+        if self.mode != SelectMode::Clear && c.clipped(self, x, y, z) {
             return old;
         }
         match self.mode {
@@ -301,33 +317,33 @@ impl<'a> Field<'a> {
             SelectMode::All => 255,
             SelectMode::Invert => 255 - old,
             SelectMode::Flood => {
-                let (c, _) = self.tf_voxel(x, y, z);
-                if c > 0.0 && c > self.p.ini_thresh {
+                let (t, _) = c.tf(self, x, y, z);
+                if t > 0.0 && t > self.p.ini_thresh {
                     255
                 } else {
                     0
                 }
             }
             SelectMode::Diffuse => old,
-            SelectMode::Erase => match self.project(x, y, z) {
+            SelectMode::Erase => match c.project(self, x, y, z) {
                 Some((pv, _)) if pv >= 0.45 => 0,
                 _ => old,
             },
-            SelectMode::Solid => match self.project(x, y, z) {
+            SelectMode::Solid => match c.project(self, x, y, z) {
                 Some((pv, _)) if pv >= 0.95 => 255,
                 _ => old,
             },
-            SelectMode::Isolate | SelectMode::Select => match self.project(x, y, z) {
-                Some((pv, _)) if pv >= 0.95 => self.seed_value(x, y, z, old),
+            SelectMode::Isolate | SelectMode::Select => match c.project(self, x, y, z) {
+                Some((pv, _)) if pv >= 0.95 => self.seed_value(x, y, z, old, c),
                 _ => old,
             },
-            SelectMode::Grow => match (self.project(x, y, z), self.grow_point) {
+            SelectMode::Grow => match (c.project(self, x, y, z), self.grow_point) {
                 (Some((_, px)), Some((g, r)))
                     if ((px[0] - g[0]) * (px[0] - g[0]) + (px[1] - g[1]) * (px[1] - g[1]))
                         .sqrt()
                         <= r =>
                 {
-                    self.seed_value(x, y, z, old)
+                    self.seed_value(x, y, z, old, c)
                 }
                 _ => old,
             },
@@ -337,11 +353,15 @@ impl<'a> Field<'a> {
     /// The stop value `g` of the diffusion (§4.6) at one voxel: [`KEEP`], [`ZERO`], or g in (0, 1].
     /// Constant over the iterations (the data does not change), so it is computed once.
     pub fn stop_voxel(&self, x: u32, y: u32, z: u32) -> f64 {
-        if self.clipped(self.unit_centre(x, y, z)) {
+        self.stop_cached(x, y, z, &mut VoxelCache::default())
+    }
+
+    fn stop_cached(&self, x: u32, y: u32, z: u32, c: &mut VoxelCache) -> f64 {
+        if c.clipped(self, x, y, z) {
             return KEEP;
         }
         if !matches!(self.mode, SelectMode::Flood | SelectMode::Grow) {
-            match self.project(x, y, z) {
+            match c.project(self, x, y, z) {
                 Some((pv, _)) if pv >= 0.45 => {}
                 _ => return KEEP,
             }
@@ -349,11 +369,11 @@ impl<'a> Field<'a> {
         if self.mode == SelectMode::Erase {
             return ZERO;
         }
-        let (c, g) = self.tf_voxel(x, y, z);
-        if c == 0.0 {
+        let (t, g) = c.tf(self, x, y, z);
+        if t == 0.0 {
             return KEEP;
         }
-        let vx = c.min(1.0);
+        let vx = t.min(1.0);
         let vy = g;
         let DerivedParams {
             gm_falloff: gmf,
@@ -488,6 +508,58 @@ impl<'a> Field<'a> {
     }
 }
 
+/// Per-voxel memo of the projection, clip test and transfer function, so the init pass and
+/// the stop function evaluate each once.
+#[derive(Default)]
+pub struct VoxelCache {
+    clip: Option<bool>,
+    proj: Option<Option<(f32, [f64; 2])>>,
+    tf: Option<(f64, f64)>,
+}
+
+impl VoxelCache {
+    fn clipped(&mut self, f: &Field, x: u32, y: u32, z: u32) -> bool {
+        *self
+            .clip
+            .get_or_insert_with(|| f.clipped(f.unit_centre(x, y, z)))
+    }
+    fn project(&mut self, f: &Field, x: u32, y: u32, z: u32) -> Option<(f32, [f64; 2])> {
+        *self.proj.get_or_insert_with(|| f.project(x, y, z))
+    }
+    fn tf(&mut self, f: &Field, x: u32, y: u32, z: u32) -> (f64, f64) {
+        *self.tf.get_or_insert_with(|| f.tf_voxel(x, y, z))
+    }
+}
+
+/// The `tf` half of [`transfer`] (§2.5), without the alpha power the brush does not use:
+/// the same operations in the same order, so the value is bit-identical (tested).
+#[inline]
+pub fn tf(x: f64, g: f64, u: &VolumeUniforms) -> f64 {
+    let s = u.loc2[0];
+    let x = if s < 0.0 { 1.0 + x * s } else { x * s };
+    let (lo, hi, sw) = (u.loc2[2], u.loc2[3], u.loc3[3]);
+    if x >= lo - sw && (hi >= 1.0 || x <= hi + sw) {
+        let mut x = x;
+        x *= if x < lo {
+            (sw - lo + x) / sw
+        } else if hi < 1.0 && x > hi {
+            (sw - x + hi) / sw
+        } else {
+            1.0
+        };
+        let [gl, gh, gm] = u.loc17;
+        let gmf = 5.0 * (g - gl) * (gm - gh) / gm / (gh - gl);
+        x *= if g < gl { g / gl } else { 1.0 + gmf * gmf };
+        let gi = u.loc3[0];
+        let lo_clamp = if gi < 1.0 { -(gi - 1.0) * 0.00001 } else { 0.0 };
+        ((x - u.loc3[1]) / (u.loc3[2] - u.loc3[1]))
+            .clamp(lo_clamp, 1.0)
+            .powf(gi)
+    } else {
+        0.0
+    }
+}
+
 /// Length of [`Field::cl_params`].
 pub const PARAMS_LEN: usize = 81;
 
@@ -561,4 +633,42 @@ pub fn work_box(dims: [u32; 3], pixel_from_voxel: &DMat4, rect: [u32; 4]) -> Vox
         return VoxelBox::default();
     }
     VoxelBox::new(lo, [0, 1, 2].map(|a| hi[a] - lo[a] + 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::transfer::transfer;
+
+    #[test]
+    fn tf_is_bit_identical_to_the_display_transfer_function() {
+        let cases = [
+            ChannelSettings::default(),
+            ChannelSettings {
+                gamma3d: 1.7,
+                lo_thresh: 0.1,
+                hi_thresh: 0.8,
+                soft_thresh: 0.05,
+                boundary: [0.05, 0.3, 0.6],
+                offsets: [0.1, 0.9],
+                invert: true,
+                ..ChannelSettings::default()
+            },
+        ];
+        for s in &cases {
+            for scale in [1.0, 65535.0 / 4095.0] {
+                let u = VolumeUniforms::new(s, scale, 2.0);
+                for i in 0..=400 {
+                    for g in [0.0, 0.01, 0.2, 0.7] {
+                        let x = i as f64 / 400.0;
+                        assert_eq!(
+                            tf(x, g, &u).to_bits(),
+                            transfer(x, g, &u).0.to_bits(),
+                            "x {x} g {g}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

@@ -3,7 +3,7 @@
 //! Works on the stroke's work box plus a one-voxel read margin ("region"), in a local copy of
 //! the mask; diffusion ping-pongs between two such copies.
 
-use super::field::Field;
+use super::field::{quantize, Field, KEEP, ZERO};
 use crate::volume::{Mask, VoxelBox};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -73,38 +73,58 @@ pub fn run(field: &Field, mask: &mut Mask, iterations: u32, diffuse: bool) -> St
     let slice = rx * ry;
     let t0 = Instant::now();
     let mut a = read_box(mask, &region);
-    // Init pass: each voxel reads only its own old value, so in place is exact.
-    a.par_chunks_mut(slice).enumerate().for_each(|(rz, s)| {
-        let z = region.offset[2] + rz as u32;
-        if z < work.offset[2] || z >= work.offset[2] + work.size[2] {
-            return;
-        }
-        for y in work.offset[1]..work.offset[1] + work.size[1] {
-            for x in work.offset[0]..work.offset[0] + work.size[0] {
-                let li = (y - region.offset[1]) as usize * rx + (x - region.offset[0]) as usize;
-                s[li] = field.init_voxel(x, y, z, s[li]);
-            }
-        }
-    });
     let iterations = if diffuse { iterations } else { 0 };
+    let want_stop = iterations > 0;
     let (wx, wy) = (work.size[0] as usize, work.size[1] as usize);
-    let stop: Vec<f64> = if iterations > 0 {
-        (0..work.voxel_count())
-            .into_par_iter()
-            .map(|i| {
-                let x = work.offset[0] + (i % wx) as u32;
-                let y = work.offset[1] + ((i / wx) % wy) as u32;
-                let z = work.offset[2] + (i / (wx * wy)) as u32;
-                field.stop_voxel(x, y, z)
-            })
-            .collect()
+    let wslice = wx * wy;
+    let mut stop = vec![0.0f64; if want_stop { work.voxel_count() } else { 0 }];
+    // Init pass (and the stop function): each voxel reads only its own old value, so in place
+    // is exact. One region z-slice per task, its work rows and stop values alongside.
+    let z0 = (work.offset[2] - region.offset[2]) as usize;
+    let region_slices = a.chunks_mut(slice).skip(z0).take(work.size[2] as usize);
+    let stop_slices: Vec<&mut [f64]> = if want_stop {
+        stop.chunks_mut(wslice).collect()
     } else {
-        Vec::new()
+        (0..work.size[2]).map(|_| &mut [][..]).collect()
     };
+    region_slices
+        .zip(stop_slices)
+        .enumerate()
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .for_each(|(wz, (s, st))| {
+            let z = work.offset[2] + wz as u32;
+            for y in work.offset[1]..work.offset[1] + work.size[1] {
+                for x in work.offset[0]..work.offset[0] + work.size[0] {
+                    let li = (y - region.offset[1]) as usize * rx + (x - region.offset[0]) as usize;
+                    let (v, g) = field.init_and_stop(x, y, z, s[li], want_stop);
+                    s[li] = v;
+                    if want_stop {
+                        st[(y - work.offset[1]) as usize * wx + (x - work.offset[0]) as usize] = g;
+                    }
+                }
+            }
+        });
     t.seed_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
     if iterations > 0 {
         let mut b = a.clone();
+        // Neighbour offsets in the order of the shader's loops (x outer, then y, then z), in
+        // the region copy and in the volume; without Grow's direction constraint.
+        let fast = field.grow_dir.is_none().then(|| {
+            let (nx, ny) = (dims[0] as isize, dims[1] as isize);
+            let mut region_off = Vec::with_capacity(27);
+            let mut volume_off = Vec::with_capacity(27);
+            for i in -1isize..=1 {
+                for j in -1isize..=1 {
+                    for k in -1isize..=1 {
+                        region_off.push(i + j * rx as isize + k * (rx * ry) as isize);
+                        volume_off.push(i + j * nx + k * nx * ny);
+                    }
+                }
+            }
+            (region_off, volume_off)
+        });
         for _ in 0..iterations {
             let src = &a;
             b.par_chunks_mut(slice).enumerate().for_each(|(rz, s)| {
@@ -118,13 +138,30 @@ pub fn run(field: &Field, mask: &mut Mask, iterations: u32, diffuse: bool) -> St
                         * rx
                         + (x - region.offset[0]) as usize]
                 };
+                let rz = (z - region.offset[2]) as usize;
                 for y in work.offset[1]..work.offset[1] + work.size[1] {
                     let wrow = (wz * wy + (y - work.offset[1]) as usize) * wx;
                     for x in work.offset[0]..work.offset[0] + work.size[0] {
                         let g = stop[wrow + (x - work.offset[0]) as usize];
                         let li =
                             (y - region.offset[1]) as usize * rx + (x - region.offset[0]) as usize;
-                        s[li] = field.diffuse_voxel(x, y, z, g, read);
+                        let ri = rz * slice + li;
+                        s[li] = if g == KEEP {
+                            src[ri]
+                        } else if g == ZERO {
+                            0
+                        } else if fast.is_some()
+                            && x > 0
+                            && y > 0
+                            && z > 0
+                            && x + 1 < dims[0]
+                            && y + 1 < dims[1]
+                            && z + 1 < dims[2]
+                        {
+                            diffuse_interior(field, fast.as_ref(), src, ri, (x, y, z), g)
+                        } else {
+                            field.diffuse_voxel(x, y, z, g, read)
+                        };
                     }
                 }
             });
@@ -134,6 +171,45 @@ pub fn run(field: &Field, mask: &mut Mask, iterations: u32, diffuse: bool) -> St
     write_box(mask, &region, &a);
     t.diffuse_ms = t1.elapsed().as_secs_f64() * 1e3;
     t
+}
+
+/// [`Field::diffuse_voxel`] for a voxel away from the volume border (no clamping), reading
+/// the region copy directly; the same comparisons and arithmetic, so the same result.
+#[inline]
+fn diffuse_interior(
+    field: &Field,
+    fast: Option<&(Vec<isize>, Vec<isize>)>,
+    src: &[u8],
+    ri: usize,
+    (x, y, z): (u32, u32, u32),
+    stop: f64,
+) -> u8 {
+    let Some((region_off, volume_off)) = fast else {
+        return src[ri];
+    };
+    let old = src[ri];
+    let mut best = old;
+    let mut best_n = 13; // the centre (0, 0, 0)
+    for (n, &o) in region_off.iter().enumerate() {
+        let m = src[(ri as isize + o) as usize];
+        // u8 order = order of m/255, so comparing bytes is comparing the shader's floats.
+        if m > best {
+            best = m;
+            best_n = n;
+        }
+    }
+    let cc = old as f64 / 255.0;
+    let best = best as f64 / 255.0;
+    let gmf = field.p.gm_falloff;
+    if gmf > 0.0 {
+        let me = field.vol.index(x, y, z);
+        let m = field.tv((me as isize + volume_off[best_n]) as usize) + gmf;
+        let mx = field.tv(me);
+        if m < mx || m - mx > 2.0 * gmf {
+            return old;
+        }
+    }
+    quantize((1.0 - stop) * cc + best * stop)
 }
 
 /// `bins`-bin histogram over `[0, 1]` of `texture value · scale` (scale = `scalar_scale` for

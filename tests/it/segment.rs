@@ -539,3 +539,18 @@ fn brush_benchmark() {
     let v = fluorender::segment::bench::run(&out, &cl).unwrap();
     println!("{}", serde_json::to_string_pretty(&v["speed"]).unwrap());
 }
+
+/// Only the speed benchmark: `cargo test --release brush_speed -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn brush_speed() {
+    let v = fluorender::segment::bench::speed_benchmark(&cl).unwrap();
+    for r in v["results"].as_array().unwrap() {
+        println!(
+            "{}: median {:.1} ms, stages {}",
+            r["backend"],
+            r["median_ms"].as_f64().unwrap(),
+            r["stages_ms"]
+        );
+    }
+}
