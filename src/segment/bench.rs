@@ -238,7 +238,7 @@ pub fn run(
     open_cl: &dyn Fn() -> Option<ComputeContext>,
 ) -> Result<Value, SegmentError> {
     let iters = [0u32, 1, 2, 5, 10, 20, 40];
-    let thresholds = [0.05, 0.1, 0.2, 0.3, 0.5, 0.7];
+    let thresholds = [0.05, 0.1, 0.2, 0.3, 0.35, 0.4, 0.45];
     let scenes = [
         two_spheres([96, 96, 64], 10.0, 256),
         tube([128, 96, 32], 4.0, 256),
@@ -286,12 +286,12 @@ pub fn speed_benchmark(
     open_cl: &dyn Fn() -> Option<ComputeContext>,
 ) -> Result<Value, SegmentError> {
     let dims = [256, 256, 60];
-    let mut s = two_spheres(dims, 18.0, 512);
+    let mut s = two_spheres(dims, 10.0, 512);
     let p = s.stroke.points[0];
     // A short drag over the front sphere.
     s.stroke.points = vec![
-        StrokePoint { x: p.x - 8.0, ..p },
-        StrokePoint { x: p.x + 8.0, ..p },
+        StrokePoint { x: p.x - 2.0, ..p },
+        StrokePoint { x: p.x + 2.0, ..p },
     ];
     s.stroke.r1 = 10.0;
     s.stroke.r2 = 30.0;
@@ -346,7 +346,15 @@ fn chart_svg(path: &Path, sweep: &[Value], thresholds: &[f64]) -> Result<(), Str
     let root = SVGBackend::new(path, (1100, 450)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (left, right) = root.split_horizontally(550);
-    let colors = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+    let colors = [
+        RED,
+        BLUE,
+        GREEN,
+        MAGENTA,
+        CYAN,
+        BLACK,
+        RGBColor(230, 130, 0),
+    ];
     let get = |v: &Value, k: &str| v[k].as_f64().unwrap_or(0.0);
     {
         let mut c = ChartBuilder::on(&left)

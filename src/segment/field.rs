@@ -188,6 +188,26 @@ impl<'a> Field<'a> {
             i0[a] = fl as i64;
             f[a] = u - fl;
         }
+        let [nx, ny, nz] = self.vol.dims.map(|d| d as i64);
+        if i0[0] >= 0
+            && i0[1] >= 0
+            && i0[2] >= 0
+            && i0[0] + 1 < nx
+            && i0[1] + 1 < ny
+            && i0[2] + 1 < nz
+        {
+            // Inside: no clamping, the same arithmetic.
+            let b = ((i0[2] * ny + i0[1]) * nx + i0[0]) as usize;
+            let (sy, sz) = (nx as usize, (nx * ny) as usize);
+            let v = |o: usize| self.tv(b + o);
+            let c00 = v(0) * (1.0 - f[0]) + v(1) * f[0];
+            let c10 = v(sy) * (1.0 - f[0]) + v(sy + 1) * f[0];
+            let c01 = v(sz) * (1.0 - f[0]) + v(sz + 1) * f[0];
+            let c11 = v(sz + sy) * (1.0 - f[0]) + v(sz + sy + 1) * f[0];
+            let c0 = c00 * (1.0 - f[1]) + c10 * f[1];
+            let c1 = c01 * (1.0 - f[1]) + c11 * f[1];
+            return c0 * (1.0 - f[2]) + c1 * f[2];
+        }
         let v = |dx: i64, dy: i64, dz: i64| self.tv(self.idx(i0[0] + dx, i0[1] + dy, i0[2] + dz));
         let c00 = v(0, 0, 0) * (1.0 - f[0]) + v(1, 0, 0) * f[0];
         let c10 = v(0, 1, 0) * (1.0 - f[0]) + v(1, 1, 0) * f[0];
