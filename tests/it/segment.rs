@@ -528,6 +528,77 @@ fn segment_command_writes_mask_extract_and_summary() {
     );
 }
 
+#[test]
+fn segment_command_on_a_file_with_a_starting_mask_and_delete() {
+    let d = scratch("segment-file");
+    let s = spheres();
+    let input = d.join("spheres.tif");
+    fluorender::io::write_volume(&input, &s.volume).unwrap();
+    // The stroke over the front sphere, in pixels of a 128×128 view (as in `render`).
+    let p = s.stroke.points[0];
+    let script = d.join("s.json");
+    std::fs::write(
+        &script,
+        format!(
+            r#"[{{"mode":"select","r1":{},"r2":{},"points":[[{},{}]],"threshold":0.3}}]"#,
+            s.stroke.r1, s.stroke.r2, p.x, p.y
+        ),
+    )
+    .unwrap();
+    let start = d.join("start.msk");
+    let mut m0 = Mask::empty(s.volume.dims);
+    m0.data[0] = 200; // a voxel the stroke does not touch survives
+    fluorender::io::write_mask(&start, &m0, s.volume.spacing).unwrap();
+    let out = d.join("out.nrrd");
+    let del = d.join("del.tif");
+    let o = run(
+        &[
+            "segment",
+            input.to_str().unwrap(),
+            "--size",
+            "128x128",
+            "--strokes",
+            script.to_str().unwrap(),
+            "--mask",
+            start.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--delete",
+            del.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let m = fluorender::io::read_mask(&out).unwrap();
+    let (want, _, _) = one_stroke(&s, params(0.3), 10, None).unwrap();
+    assert_eq!(m.data[0], 200);
+    assert_eq!(
+        &m.data[1..],
+        &want.data[1..],
+        "same mask as the library on the same view"
+    );
+    let dv = fluorender::io::read_volume(&del, None, None).unwrap();
+    assert_eq!(dv.dims, s.volume.dims);
+    // Usage errors: no input, a channel that does not exist.
+    let o = run(&["segment", "--strokes", "x.json", "-o", "m.msk"], &[]);
+    assert!(!o.status.success());
+    let o = run(
+        &[
+            "segment",
+            "--demo",
+            "1",
+            "--channel",
+            "5",
+            "--strokes",
+            script.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
 /// The accuracy-vs-speed sweep and the speed benchmark (a benchmark, not a timed test):
 /// `cargo test --release brush_benchmark -- --ignored --nocapture` writes
 /// `target/bench-brush/brush.json` and `brush_accuracy.svg`.
