@@ -272,8 +272,17 @@ impl BrushParams {
     }
 }
 
-/// FluoRender's iteration count: `iter · max(1, (r2 − r1)/200)` (radii in pixels).
+/// Most diffusion passes one stroke runs (FluoRender has no limit; a brush of 10⁶ pixels
+/// would otherwise ask for 50 000 passes per unit of "Grow Rate").
+pub const MAX_ITERATIONS: u32 = 1000;
+
+/// FluoRender's iteration count: `iter · max(1, (r2 − r1)/200)` (radii in pixels), at most
+/// [`MAX_ITERATIONS`].
 pub fn iterations(iter: u32, r1: f64, r2: f64) -> u32 {
     let f = ((r2 - r1) / 200.0).max(1.0);
-    (iter as f64 * f).round().min(1e6) as u32
+    let n = iter as f64 * f;
+    if n.is_nan() {
+        return iter.min(MAX_ITERATIONS);
+    }
+    n.round().min(MAX_ITERATIONS as f64) as u32
 }

@@ -371,6 +371,59 @@ fn where_the_method_fails() {
 }
 
 #[test]
+fn tiny_flat_and_huge_inputs_do_not_crash() {
+    use fluorender::scene::Camera;
+    use fluorender::segment::ViewSpec;
+    for dims in [[1u32, 1, 1], [32, 32, 1], [1, 16, 9]] {
+        let n = dims.iter().map(|&d| d as usize).product::<usize>();
+        let vol = Volume::new(
+            "t",
+            dims,
+            Voxels::U8((0..n).map(|i| (i * 37 % 256) as u8).collect()),
+        )
+        .unwrap();
+        let view = ViewSpec {
+            camera: Camera::fit(dims, [1.0; 3]),
+            width: 40,
+            height: 30,
+        };
+        let mut sel = Selector::new(Arc::new(vol), ChannelSettings::default());
+        sel.params = params(0.1);
+        for mode in [
+            SelectMode::Select,
+            SelectMode::Erase,
+            SelectMode::Grow,
+            SelectMode::Invert,
+            SelectMode::Diffuse,
+            SelectMode::Solid,
+        ] {
+            let st = Stroke {
+                mode,
+                r1: 3.0,
+                r2: 1e9,
+                units: BrushUnits::Screen,
+                points: vec![
+                    StrokePoint {
+                        x: 20.0,
+                        y: 15.0,
+                        pressure: 1.0,
+                    },
+                    StrokePoint {
+                        x: 22.0,
+                        y: 16.0,
+                        pressure: 0.5,
+                    },
+                ],
+                iterations: 3,
+            };
+            let r = sel.apply(&view, &st).unwrap();
+            assert!(r.iterations <= fluorender::segment::MAX_ITERATIONS);
+            assert!(r.dirty_box.is_empty() || r.dirty_box.fits_in(dims));
+        }
+    }
+}
+
+#[test]
 fn structures_on_volume_and_brick_borders() {
     // A tube running through the whole width crosses every brick border of a 16-voxel
     // bricking; one stroke along it selects it on both sides of each border (no seams: the
