@@ -424,6 +424,65 @@ fn tiny_flat_and_huge_inputs_do_not_crash() {
 }
 
 #[test]
+fn the_work_box_loses_nothing() {
+    // PaintBoxes: restricting the passes to the voxels that can project into the painted
+    // rectangle must give exactly the mask of running them on the whole volume.
+    use fluorender::segment::field::{work_box, Field};
+    use fluorender::segment::paint::PaintBuffer;
+    for (rot, persp) in [
+        ([0.0, 0.0, 0.0], false),
+        ([25.0, -40.0, 10.0], false),
+        ([-15.0, 60.0, 0.0], true),
+    ] {
+        let mut s = spheres();
+        s.view.camera.obj_rot = rot;
+        s.view.camera.perspective = persp;
+        let c = s.stroke.points[0];
+        let mut paint = PaintBuffer::new(s.view.width, s.view.height);
+        let st = Stroke {
+            points: vec![
+                c,
+                StrokePoint {
+                    x: c.x + 12.0,
+                    y: c.y - 7.0,
+                    pressure: 1.0,
+                },
+            ],
+            ..s.stroke.clone()
+        };
+        paint.stamp_stroke(&st, 0.1, true, false, 1.0).unwrap();
+        let v = &s.volume;
+        let m = s
+            .view
+            .camera
+            .pixel_from_voxel(v.dims, v.spacing, s.view.width, s.view.height);
+        let rect = paint.bounds(0.45).unwrap();
+        let wb = work_box(v.dims, &m, rect);
+        assert!(wb.voxel_count() < v.voxel_count(), "{wb:?}");
+        let p = params(0.3).derive(None);
+        let run = |work| {
+            let f = Field::new(
+                v,
+                &ChannelSettings::default(),
+                &s.view.camera,
+                &paint,
+                SelectMode::Select,
+                p,
+                true,
+                work,
+            );
+            let mut mask = Mask::empty(v.dims);
+            fluorender::segment::rust::run(&f, &mut mask, 10, true);
+            mask
+        };
+        let a = run(wb);
+        let b = run(VoxelBox::whole(v.dims));
+        assert!(a.selected() > 0);
+        assert_eq!(a, b, "rot {rot:?} persp {persp}");
+    }
+}
+
+#[test]
 fn structures_on_volume_and_brick_borders() {
     // A tube running through the whole width crosses every brick border of a 16-voxel
     // bricking; one stroke along it selects it on both sides of each border (no seams: the
