@@ -78,6 +78,17 @@ double sample_tri(const Vol* v, double3 p) {
     double f0 = floor(u0), f1 = floor(u1), f2 = floor(u2);
     long i = (long)f0, j = (long)f1, k = (long)f2;
     double a = u0 - f0, b = u1 - f1, c = u2 - f2;
+    if (i >= 0 && j >= 0 && k >= 0 && i + 1 < v->nx && j + 1 < v->ny && k + 1 < v->nz) {
+        // Inside: no clamping, the same arithmetic.
+        long o = (k * v->ny + j) * v->nx + i, sy = v->nx, sz = v->nx * v->ny;
+        double d00 = tv(v, o) * (1.0 - a) + tv(v, o + 1) * a;
+        double d10 = tv(v, o + sy) * (1.0 - a) + tv(v, o + sy + 1) * a;
+        double d01 = tv(v, o + sz) * (1.0 - a) + tv(v, o + sz + 1) * a;
+        double d11 = tv(v, o + sz + sy) * (1.0 - a) + tv(v, o + sz + sy + 1) * a;
+        double e0 = d00 * (1.0 - b) + d10 * b;
+        double e1 = d01 * (1.0 - b) + d11 * b;
+        return e0 * (1.0 - c) + e1 * c;
+    }
     double c00 = tv(v, vidx(v, i, j, k)) * (1.0 - a) + tv(v, vidx(v, i + 1, j, k)) * a;
     double c10 = tv(v, vidx(v, i, j + 1, k)) * (1.0 - a) + tv(v, vidx(v, i + 1, j + 1, k)) * a;
     double c01 = tv(v, vidx(v, i, j, k + 1)) * (1.0 - a) + tv(v, vidx(v, i + 1, j, k + 1)) * a;
@@ -295,6 +306,22 @@ __kernel void brush_diffuse(__global const SAMPLE_T* data, __global const double
     double best = cc;
     long bx0 = x, by0 = y, bz0 = z;
     bool dir = P[53] > 0.5;
+    if (!dir && x > 0 && y > 0 && z > 0 && x + 1 < v.nx && y + 1 < v.ny && z + 1 < v.nz) {
+        // Inside the volume: no clamping; bytes compare as the shader's floats do.
+        uchar bm = old;
+        int bn = 13;
+        int n = 0;
+        for (int i = -1; i <= 1; i++)
+        for (int j = -1; j <= 1; j++)
+        for (int k = -1; k <= 1; k++, n++) {
+            uchar m = src[r + i + j * (long)rsx + k * (long)rsx * rsy];
+            if (m > bm) { bm = m; bn = n; }
+        }
+        best = (double)bm / 255.0;
+        bx0 = x + bn / 9 - 1;
+        by0 = y + (bn / 3) % 3 - 1;
+        bz0 = z + bn % 3 - 1;
+    } else
     for (int i = -1; i <= 1; i++)
     for (int j = -1; j <= 1; j++)
     for (int k = -1; k <= 1; k++) {
