@@ -483,6 +483,21 @@ fn the_work_box_loses_nothing() {
 }
 
 #[test]
+fn a_scene_channel_is_segmented_from_its_source() {
+    use fluorender::segment::selector::volume_of;
+    use fluorender::volume::demo::DemoAtlas;
+    let atlas = DemoAtlas::with_channels(2);
+    let scene = Scene::demo(&atlas);
+    let v = volume_of(&scene.channels[1]);
+    let full = atlas.channel(1).to_full(atlas.dims);
+    assert_eq!(v.voxels, full);
+    assert_eq!(v.dims, atlas.dims);
+    let sel = Selector::for_channel(&scene.channels[1]);
+    assert_eq!(sel.settings, scene.channels[1].settings);
+    assert_eq!(sel.mask.dims, atlas.dims);
+}
+
+#[test]
 fn structures_on_volume_and_brick_borders() {
     // A tube running through the whole width crosses every brick border of a 16-voxel
     // bricking; one stroke along it selects it on both sides of each border (no seams: the
