@@ -45,7 +45,11 @@
 //! * Structures on volume borders: neighbours are clamped to the edge (as GL's clamp to
 //!   edge), so the selection stops at the border without wrapping.
 //! * A brush larger than the view: the paint buffer is clipped to the view; everything visible
-//!   can be selected; nothing outside the view is.
+//!   can be seeded; nothing outside the view is. Where the seed disc covers an occluder's
+//!   silhouette rim, the rim is as dim as the hidden object behind it, a few hidden voxels pass
+//!   the occlusion test and diffusion floods the hidden object from them (FluoRender does the
+//!   same); a stroke inside the silhouette does not leak.
+//! * A huge grow radius asks for `iter·(r2−r1)/200` passes; at most [`MAX_ITERATIONS`] run.
 //! * Strokes outside the view or the volume: no voxel projects there; the mask is unchanged
 //!   and the dirty box is empty.
 
