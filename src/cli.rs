@@ -71,10 +71,15 @@ pub enum Command {
     Doctor(DoctorArgs),
     /// Render to an image file.
     Render(RenderArgs),
+    /// Run benchmarks and write results.json, SVG charts and index.html.
+    Bench(BenchArgs),
     /// Describe volume files: format, dims, channels, time points, sample type, spacing, value range.
     Info(InfoArgs),
     /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
     Convert(ConvertArgs),
+    /// Filter one channel with an OpenCL kernel in FluoRender's kernel_main form (--kernel) or
+    /// a built-in filter (--builtin) and write the result.
+    Filter(FilterArgs),
     /// Brush segmentation: apply a script of strokes drawn on a view, write the 3-D mask.
     Segment(SegmentArgs),
 }
@@ -129,6 +134,51 @@ pub struct SegmentArgs {
     pub gamma: Option<f64>,
 }
 
+/// `filter` options.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["kernel", "builtin"])))]
+pub struct FilterArgs {
+    /// OpenCL C file in FluoRender's form: `__kernel void kernel_main(read_only image3d_t data,
+    /// __global DWL* result, unsigned int x, unsigned int y, unsigned int z)` (README "Filters").
+    #[arg(long, value_name = "FILE.cl")]
+    pub kernel: Option<PathBuf>,
+    /// A built-in filter (FluoRender's shipped kernels).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub builtin: Option<crate::compute::filter::BuiltinFilter>,
+    /// The volume file to read.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// The volume file to write (.tif/.tiff or .nrrd/.nhdr).
+    #[arg(short, long, value_name = "OUT.tif")]
+    pub output: PathBuf,
+    /// Channel of INPUT (0-based; default 0).
+    #[arg(long, value_name = "C")]
+    pub channel: Option<usize>,
+    /// Time point of INPUT (0-based; default 0).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Run N times; passes after the first run in place on the result.
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+    /// Replace the channel (keep its name) instead of making `<name>_CL`; a channel whose name
+    /// contains `_CL` is always filtered in place, as in FluoRender.
+    #[arg(long)]
+    pub in_place: bool,
+    /// opencl or rust; default: OpenCL for --kernel, the measured default for --builtin.
+    #[arg(long, value_enum, value_name = "BACKEND")]
+    pub backend: Option<crate::compute::Backend>,
+    /// Brick size in voxels per side (OpenCL runs brick by brick).
+    #[arg(long, default_value_t = crate::compute::filter::DEFAULT_BRICK_SIZE, value_name = "N", value_parser = clap::value_parser!(u32).range(2..))]
+    pub brick_size: u32,
+    /// How far (voxels) a --kernel reads around the voxel it writes; bricks get this much
+    /// neighbourhood so results have no seams (default 8).
+    #[arg(long, value_name = "N")]
+    pub halo: Option<u32>,
+    /// Print what was done as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// `info` options.
 #[derive(Debug, Args)]
 pub struct InfoArgs {
@@ -174,6 +224,25 @@ pub enum Compress {
     Deflate,
 }
 
+/// `bench` options.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Which suite.
+    #[arg(long, value_enum, default_value_t = crate::bench::Suite::All)]
+    pub suite: crate::bench::Suite,
+    /// Small sizes: finishes in under two minutes on 2 cores.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Python with the peer tools (see `benches/peers/setup`); default
+    /// `benches/peers/.venv/bin/python` when it exists, else `python3`. Peers that are missing
+    /// are reported as missing.
+    #[arg(long, env = "FLUORENDER_PYTHON", value_name = "PATH")]
+    pub python: Option<PathBuf>,
+}
+
 /// `doctor` options.
 #[derive(Debug, Args)]
 pub struct DoctorArgs {
@@ -198,6 +267,16 @@ pub struct DoctorArgs {
 /// the image (divide by the 4th component; origin top-left, y down).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
+    /// Volume files to render (every channel of each; TIFF, OME-TIFF, ImageJ, NRRD, `_T` sequences).
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Time point of the inputs (0-based).
+    #[arg(long, default_value_t = 0, value_name = "T")]
+    pub time: usize,
+    /// Also write the RGBA32F output buffer (before the view's adjustment, top row first) as a
+    /// 4-channel float TIFF, for quantitative checks.
+    #[arg(long, value_name = "OUT.tif")]
+    pub float: Option<PathBuf>,
     /// Render the embedded demo atlas (procedural clonal units in a 256×256×128 brain); the
     /// optional value is the number of channels (default 96).
     #[arg(long, num_args = 0..=1, default_missing_value = "96", value_name = "N")]

@@ -9,10 +9,26 @@
 #[path = "it/support.rs"]
 mod support;
 
+#[path = "it/bench.rs"]
+mod bench;
 #[path = "it/bridge.rs"]
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/filter_cli.rs"]
+mod filter_cli;
+#[path = "it/filters.rs"]
+mod filters;
+#[path = "it/golden.rs"]
+mod golden;
+#[path = "it/io_bad.rs"]
+mod io_bad;
+#[path = "it/io_cli.rs"]
+mod io_cli;
+#[path = "it/io_lazy.rs"]
+mod io_lazy;
+#[path = "it/io_nrrd.rs"]
+mod io_nrrd;
 #[path = "it/io_real.rs"]
 mod io_real;
 #[path = "it/io_roundtrip.rs"]

@@ -22,8 +22,10 @@
 //!
 //! Deliberate differences from FluoRender (kept small, stated here): slices are drawn straight
 //! into the full-size channel buffer (FluoRender's separate blend buffer at a zoom-dependent
-//! scale and its Lanczos resampling are not used); MIP with a colormap colours each sample and
-//! keeps the per-component maximum instead of FluoRender's float encoding of §2.10.
+//! scale and its Lanczos resampling are not used).
+//!
+//! MIP with a colormap uses FluoRender's float encoding (§2.10): the slices write
+//! `(256.3·tf+cm, 1053.1·tf+cm, tf, tf)` under MAX and a decode pass colours the result.
 
 use super::pool::{PoolStats, TexturePool};
 use super::slicing::{self, RateContext};
@@ -62,6 +64,16 @@ pub struct VolumeShaderKey {
     pub colormap: u32,
     /// Colormap value source.
     pub colormap_proj: u32,
+    /// MIP with a colormap: encode for the decode pass (§2.10).
+    pub mip_colormap: bool,
+    /// Shading with the ≤ 2.24 model.
+    pub legacy_shading: bool,
+    /// A label texture is bound.
+    pub label: bool,
+    /// Main colour mode is component.
+    pub main_component: bool,
+    /// Mask colour mode is component.
+    pub mask_component: bool,
 }
 
 impl VolumeShaderKey {
@@ -81,6 +93,11 @@ impl VolumeShaderKey {
         flag(self.solid, "SOLID");
         flag(self.main_colormap, "MAIN_COLORMAP");
         flag(self.mask_colormap, "MASK_COLORMAP");
+        flag(self.mip_colormap, "MIP_COLORMAP");
+        flag(self.legacy_shading, "LEGACY_SHADING");
+        flag(self.label, "USE_LABEL");
+        flag(self.main_component, "MAIN_COMPONENT");
+        flag(self.mask_component, "MASK_COMPONENT");
         d.push(("COLORMAP_ID".into(), self.colormap.to_string()));
         d.push(("COLORMAP_PROJ".into(), self.colormap_proj.to_string()));
         d
@@ -118,6 +135,11 @@ impl VolumeShaderKey {
                 colormap: 4,
                 colormap_proj: 8,
                 solid: false,
+                mip_colormap: false,
+                legacy_shading: false,
+                label: false,
+                main_component: false,
+                mask_component: false,
             },
         ];
         for colormap in 0..=8 {
@@ -152,6 +174,11 @@ impl Default for VolumeShaderKey {
             mask_colormap: false,
             colormap: 0,
             colormap_proj: 1,
+            mip_colormap: false,
+            legacy_shading: false,
+            label: false,
+            main_component: false,
+            mask_component: false,
         }
     }
 }
@@ -167,6 +194,8 @@ pub struct RendererSettings {
     pub interactive: bool,
     /// Rendering for capture (image file, movie): sample rate × 2.
     pub capture: bool,
+    /// Time budget of one interactive frame (`up_time`, ms): sizes the interactive brick quota.
+    pub up_time_ms: f64,
 }
 
 impl Default for RendererSettings {
@@ -176,6 +205,35 @@ impl Default for RendererSettings {
             gpu_memory_mb: 2048.0,
             interactive: false,
             capture: false,
+            up_time_ms: 100.0,
+        }
+    }
+}
+
+/// FluoRender's interactive brick quota (`get_est_bricks`, `BrickQueue(5)`): the number of
+/// bricks an interactive frame may draw, the mean of the last five estimates, each
+/// `max(1, quota · up_time / consumed)` of the frame before; the first frame draws everything.
+#[derive(Clone, Debug, Default)]
+pub struct BrickQuota {
+    last: std::collections::VecDeque<f64>,
+}
+
+impl BrickQuota {
+    /// The quota for the next frame of a scene with `total` bricks.
+    pub fn estimate(&self, total: usize) -> usize {
+        if self.last.is_empty() {
+            return total.max(1);
+        }
+        let mean = self.last.iter().sum::<f64>() / self.last.len() as f64;
+        (mean.round() as usize).clamp(1, total.max(1))
+    }
+
+    /// Records that `quota` bricks took `consumed_ms` against an `up_time_ms` budget.
+    pub fn record(&mut self, quota: usize, consumed_ms: f64, up_time_ms: f64) {
+        let adj = (quota as f64 * up_time_ms / consumed_ms.max(1e-3)).max(1.0);
+        self.last.push_back(adj);
+        if self.last.len() > 5 {
+            self.last.pop_front();
         }
     }
 }
@@ -191,6 +249,8 @@ pub struct FrameStats {
     pub bricks_empty: usize,
     /// Slice polygons drawn in this call (per channel).
     pub slices: usize,
+    /// Fragments shaded in this call: the slice polygons' areas in pixels (one sample each).
+    pub fragments: u64,
     /// Draw units (channels or depth groups) in the frame.
     pub units: usize,
     /// Milliseconds spent in this call (GL finished).
@@ -230,6 +290,7 @@ struct FrameGeometry {
 pub struct VolumeRenderer {
     assets: Assets,
     programs: ProgramCache<VolumeShaderKey>,
+    mip_decode: ProgramCache<u32>,
     to_output: Program,
     to_base: Program,
     copy: Program,
@@ -237,6 +298,7 @@ pub struct VolumeRenderer {
     slice_vao: VertexArray,
     quad: VertexArray,
     chan: Framebuffer,
+    chan_decoded: Framebuffer,
     output: Framebuffer,
     temp: Framebuffer,
     base: Framebuffer,
@@ -248,6 +310,8 @@ pub struct VolumeRenderer {
     pub settings: RendererSettings,
     size: [u32; 2],
     progress: Option<Progress>,
+    /// Interactive quota history.
+    pub quota: BrickQuota,
 }
 
 fn f32s(m: DMat4) -> [f32; 16] {
@@ -274,6 +338,7 @@ impl VolumeRenderer {
         Ok(Self {
             assets: assets.clone(),
             programs: ProgramCache::default(),
+            mip_decode: ProgramCache::default(),
             to_output: full("compose/channel_to_output.frag")?,
             to_base: full("compose/output_to_base.frag")?,
             copy: full("util/copy.frag")?,
@@ -281,6 +346,12 @@ impl VolumeRenderer {
             slice_vao,
             quad: VertexArray::empty(gl)?,
             chan: Framebuffer::new_rgba32f_mipmapped(gl, w, h, "channel buffer")?,
+            chan_decoded: Framebuffer::new_rgba32f_mipmapped(
+                gl,
+                w,
+                h,
+                "decoded MIP channel buffer",
+            )?,
             output: Framebuffer::new_rgba32f(gl, w, h, "output buffer")?,
             temp: Framebuffer::new_rgba32f(gl, w, h, "temporary buffer")?,
             base: Framebuffer::new_rgba32f(gl, w, h, "base buffer")?,
@@ -290,6 +361,7 @@ impl VolumeRenderer {
             settings,
             size: [w, h],
             progress: None,
+            quota: BrickQuota::default(),
         })
     }
 
@@ -380,7 +452,18 @@ impl VolumeRenderer {
                 if !p.started {
                     self.chan.bind();
                     gpu.clear_color([0.0; 4]);
-                    p.order = self.unit_order(scene, &unit);
+                    let quota = if self.settings.interactive {
+                        let total = self.layout_len(scene, &unit) * p.units.len();
+                        Some(
+                            self.quota
+                                .estimate(total)
+                                .div_ceil(p.units.len().max(1))
+                                .max(1),
+                        )
+                    } else {
+                        None
+                    };
+                    p.order = self.unit_order(scene, &unit, quota);
                     p.cursor = 0;
                     p.started = true;
                 }
@@ -416,6 +499,11 @@ impl VolumeRenderer {
         stats.done = p.unit >= p.units.len();
         self.progress = Some(p);
         result?;
+        if self.settings.interactive && stats.done {
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            self.quota
+                .record(stats.bricks_drawn.max(1), ms, self.settings.up_time_ms);
+        }
         self.compose_base(gpu, scene);
         gpu.finish();
         stats.ms = start.elapsed().as_secs_f64() * 1e3;
@@ -433,6 +521,14 @@ impl VolumeRenderer {
         self.quad.draw(glow::TRIANGLES, 0, 3);
     }
 
+    fn layout_len(&mut self, scene: &Scene, unit: &Unit) -> usize {
+        let c = match &unit.kind {
+            UnitKind::Single(c) => *c,
+            UnitKind::Depth(cs) => cs[0],
+        };
+        self.layout(scene.channels[c].source.dims()).len()
+    }
+
     fn layout(&mut self, dims: [u32; 3]) -> Rc<Vec<Brick>> {
         let key = (dims, self.settings.brick_size);
         self.layouts
@@ -441,8 +537,9 @@ impl VolumeRenderer {
             .clone()
     }
 
-    /// The unit's brick order (back to front) from its first channel's layout.
-    fn unit_order(&mut self, scene: &Scene, unit: &Unit) -> Vec<usize> {
+    /// The unit's brick order (back to front) from its first channel's layout; while
+    /// interactive, only the `quota` bricks nearest the point under the screen centre.
+    fn unit_order(&mut self, scene: &Scene, unit: &Unit, quota: Option<usize>) -> Vec<usize> {
         let c = match &unit.kind {
             UnitKind::Single(c) => *c,
             UnitKind::Depth(cs) => cs[0],
@@ -458,7 +555,42 @@ impl VolumeRenderer {
         } else {
             None
         };
-        slicing::sort_bricks_back_to_front(&bricks, dir, eye)
+        let order = slicing::sort_bricks_back_to_front(&bricks, dir, eye);
+        let Some(q) = quota else { return order };
+        if q >= order.len() {
+            return order;
+        }
+        let centre = self.quota_centre(scene, dims, spacing);
+        let mut near: Vec<(usize, f64)> = order
+            .iter()
+            .map(|&i| {
+                let b = &bricks[i];
+                let d: f64 = (0..3)
+                    .map(|a| (0.5 * (b.bbox.min[a] + b.bbox.max[a]) - centre[a]).powi(2))
+                    .sum();
+                (i, d)
+            })
+            .collect();
+        near.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        let keep: std::collections::HashSet<usize> = near.iter().take(q).map(|n| n.0).collect();
+        // Still drawn back to front among themselves.
+        order.into_iter().filter(|i| keep.contains(i)).collect()
+    }
+
+    /// FluoRender's `quota_center`: the point (unit coordinates) of the ray through the screen
+    /// centre closest to the volume centre.
+    fn quota_centre(&self, scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> [f64; 3] {
+        let aspect = self.size[0] as f64 / self.size[1] as f64;
+        let inv = scene.camera.clip_from_unit(dims, spacing, aspect).inverse();
+        let un = |z: f64| {
+            let p = inv * DVec4::new(0.0, 0.0, z, 1.0);
+            DVec3::new(p.x, p.y, p.z) / p.w
+        };
+        let (o, e) = (un(-1.0), un(1.0));
+        let d = (e - o).normalize();
+        let c = DVec3::splat(0.5);
+        let p = o + d * (c - o).dot(d);
+        [p.x, p.y, p.z]
     }
 
     fn program_for(
@@ -488,7 +620,8 @@ impl VolumeRenderer {
         u: &VolumeUniforms,
     ) -> bool {
         let zero = transfer::fragment(0.0, 0.0, false, [0.5; 3], u);
-        if zero.iter().any(|&v| v != 0.0) {
+        let zero_masked = transfer::fragment(0.0, 0.0, true, [0.5; 3], u);
+        if zero.iter().chain(zero_masked.iter()).any(|&v| v != 0.0) {
             return false;
         }
         if let Some(&e) = self.empty.get(&(c, b.index)) {
@@ -514,12 +647,17 @@ impl VolumeRenderer {
             shading: s.shading,
             fog: scene.fog.enabled,
             clip: s.clip != [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
-            mask: false,
+            mask: scene.masks.contains_key(&c),
             solid: u.solid,
             main_colormap: u.main_colormap,
             mask_colormap: u.mask_colormap,
             colormap: u.colormap,
             colormap_proj: u.colormap_proj,
+            mip_colormap: s.render_mode == RenderMode::Mip && u.main_colormap,
+            legacy_shading: s.shading && s.legacy_shading.is_some(),
+            label: scene.labels.contains_key(&c) && (u.main_component || u.mask_component),
+            main_component: u.main_component,
+            mask_component: u.mask_component,
         }
     }
 
@@ -555,13 +693,19 @@ impl VolumeRenderer {
         program.use_program();
         program.set_i32("tex0", 0);
         program.set_i32("tex2", 2);
+        program.set_i32("tex3", 3);
         program.set_mat4("matrix0", &f32s(g.proj));
         program.set_mat4("matrix1", &f32s(mv));
         program.set_vec4(
             "loc0",
             [light.x as f32, light.y as f32, light.z as f32, 0.0],
         );
-        program.set_vec4("loc1", v4(u.loc1));
+        match scene.channels[c].settings.legacy_shading {
+            Some([amb, dif, spec, shine]) => {
+                program.set_vec4("loc1", v4([2.0 - amb, dif, spec, shine]))
+            }
+            None => program.set_vec4("loc1", v4(u.loc1)),
+        }
         program.set_vec4("loc2", v4(u.loc2));
         program.set_vec4("loc3", v4(u.loc3));
         program.set_vec4(
@@ -627,6 +771,16 @@ impl VolumeRenderer {
         program.set_mat4("matrix2", &f32s(m2));
         let src = scene.channels[c].source.clone();
         self.pool.get(gpu, (c, b.index), b, src.as_ref())?.bind(0);
+        if let Some(m) = scene.masks.get(&c) {
+            if m.mask.dims == src.dims() {
+                self.pool.mask_texture(gpu, (c, b.index), b, m)?.bind(2);
+            }
+        }
+        if let Some(l) = scene.labels.get(&c) {
+            if l.dims == src.dims() {
+                self.pool.label_texture(gpu, (c, b.index), b, l)?.bind(3);
+            }
+        }
         Ok(())
     }
 
@@ -667,6 +821,27 @@ impl VolumeRenderer {
         let (_, rate0) = self.uniforms(scene, first);
         let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
         let slices = slicing::brick_slices(b, dir, dt);
+        let clip_from_unit = g.proj * scene.camera.view() * scene.camera.model(dims, spacing);
+        let (w, h) = (self.size[0] as f64, self.size[1] as f64);
+        let frags: f64 = slices
+            .iter()
+            .map(|s| {
+                let pts: Vec<(f64, f64)> = s
+                    .vertices
+                    .iter()
+                    .map(|v| {
+                        let c = clip_from_unit * DVec4::new(v.pos[0], v.pos[1], v.pos[2], 1.0);
+                        ((c.x / c.w + 1.0) * 0.5 * w, (c.y / c.w + 1.0) * 0.5 * h)
+                    })
+                    .collect();
+                let n = pts.len();
+                (0..n)
+                    .map(|i| pts[i].0 * pts[(i + 1) % n].1 - pts[(i + 1) % n].0 * pts[i].1)
+                    .sum::<f64>()
+                    .abs()
+                    * 0.5
+            })
+            .sum();
         // One vertex buffer for the brick: every slice fan-triangulated, ranges remembered.
         let mut verts: Vec<f32> = Vec::new();
         let mut ranges = Vec::with_capacity(slices.len());
@@ -691,6 +866,7 @@ impl VolumeRenderer {
             self.slice_vao
                 .draw(glow::TRIANGLES, 0, (verts.len() / 6) as i32);
             stats.slices += slices.len();
+            stats.fragments += frags as u64;
         } else {
             // Depth mode: each slice of this brick, for each channel in turn (§2.13).
             for &(start, count) in &ranges {
@@ -701,6 +877,7 @@ impl VolumeRenderer {
                     stats.slices += 1;
                 }
             }
+            stats.fragments += frags as u64 * draws.len() as u64;
         }
         stats.bricks_drawn += 1;
         Ok(())
@@ -718,13 +895,53 @@ impl VolumeRenderer {
             UnitKind::Depth(cs) => cs[0],
         };
         let tone = scene.channels[c].settings.tone;
+        let (u, _) = self.uniforms(scene, c);
+        let mip_cmap = scene.channels[c].settings.render_mode == RenderMode::Mip && u.main_colormap;
+        if mip_cmap {
+            // Decode the colormapped MIP into the second channel buffer.
+            let assets = self.assets.clone();
+            let id = u.colormap;
+            let prog = self.mip_decode.get_or_create(&id, || {
+                Program::from_assets(
+                    gpu.gl(),
+                    &assets,
+                    "util/fullscreen.vert",
+                    "compose/mip_colormap.frag",
+                    &[("COLORMAP_ID".into(), id.to_string())],
+                )
+            })?;
+            self.chan_decoded.bind();
+            gpu.set_blend(None);
+            prog.use_program();
+            prog.set_i32("tex0", 0);
+            prog.set_vec4("loc6", v4(u.loc6));
+            prog.set_vec4(
+                "loc9",
+                [u.loc9[0] as f32, u.loc9[1] as f32, u.loc9[2] as f32, 1.0],
+            );
+            prog.set_vec4(
+                "loc16",
+                [u.loc16[0] as f32, u.loc16[1] as f32, u.loc16[2] as f32, 1.0],
+            );
+            prog.set_vec4(
+                "loc18",
+                [u.loc18[0] as f32, u.loc18[1] as f32, u.loc18[2] as f32, 0.0],
+            );
+            self.chan.color.bind(0);
+            self.quad.draw(glow::TRIANGLES, 0, 3);
+        }
+        let src = if mip_cmap {
+            &self.chan_decoded
+        } else {
+            &self.chan
+        };
         if tone.uses_hdr() {
-            self.chan.generate_mipmaps();
+            src.generate_mipmaps();
         }
         self.output.bind();
         gpu.set_blend(Some(unit.into_output));
         set_tone(&self.to_output, &tone);
-        self.chan.color.bind(0);
+        src.color.bind(0);
         self.quad.draw(glow::TRIANGLES, 0, 3);
         Ok(())
     }

@@ -202,6 +202,13 @@ fn swap(buf: &mut [u8], sb: usize) {
 fn unpredict_horizontal(buf: &mut [u8], row_bytes: usize, cspp: usize, sb: usize) {
     for row in buf.chunks_exact_mut(row_bytes) {
         match sb {
+            1 if cspp == 1 => {
+                let mut acc = 0u8;
+                for x in row.iter_mut() {
+                    acc = acc.wrapping_add(*x);
+                    *x = acc;
+                }
+            }
             1 => {
                 for i in cspp..row.len() {
                     row[i] = row[i].wrapping_add(row[i - cspp]);
@@ -270,6 +277,36 @@ fn unpredict_float(buf: &mut [u8], row_bytes: usize, cspp: usize, sb: usize) {
     }
 }
 
+/// Undoes horizontal differencing in place (a running sum per sample of a pixel).
+fn prefix_sum_u16(row: &mut [u16], cspp: usize) {
+    if cspp == 1 {
+        let mut acc = 0u16;
+        for x in row.iter_mut() {
+            acc = acc.wrapping_add(*x);
+            *x = acc;
+        }
+    } else {
+        for i in cspp..row.len() {
+            row[i] = row[i].wrapping_add(row[i - cspp]);
+        }
+    }
+}
+
+/// As `prefix_sum_u16` for 32-bit samples.
+fn prefix_sum_u32(row: &mut [u32], cspp: usize) {
+    if cspp == 1 {
+        let mut acc = 0u32;
+        for x in row.iter_mut() {
+            acc = acc.wrapping_add(*x);
+            *x = acc;
+        }
+    } else {
+        for i in cspp..row.len() {
+            row[i] = row[i].wrapping_add(row[i - cspp]);
+        }
+    }
+}
+
 /// Puts decoded chunk bytes (file order) into native order and undoes the predictor.
 fn finish(buf: &mut [u8], ifd: &Ifd, le: bool, row_bytes: usize) {
     let sb = ifd.sample_bytes();
@@ -278,7 +315,35 @@ fn finish(buf: &mut [u8], ifd: &Ifd, le: bool, row_bytes: usize) {
         unpredict_float(buf, row_bytes, cspp, sb);
         return;
     }
-    if le != cfg!(target_endian = "little") {
+    let swap_needed = le != cfg!(target_endian = "little");
+    // Typed fast paths when the chunk is aligned (it is when decoding into a u16/u32 plane).
+    if sb == 2 {
+        if let Ok(v) = bytemuck::try_cast_slice_mut::<u8, u16>(buf) {
+            if swap_needed {
+                v.iter_mut().for_each(|x| *x = x.swap_bytes());
+            }
+            if ifd.predictor == 2 {
+                for row in v.chunks_exact_mut(row_bytes / 2) {
+                    prefix_sum_u16(row, cspp);
+                }
+            }
+            return;
+        }
+    }
+    if sb == 4 {
+        if let Ok(v) = bytemuck::try_cast_slice_mut::<u8, u32>(buf) {
+            if swap_needed {
+                v.iter_mut().for_each(|x| *x = x.swap_bytes());
+            }
+            if ifd.predictor == 2 {
+                for row in v.chunks_exact_mut(row_bytes / 4) {
+                    prefix_sum_u32(row, cspp);
+                }
+            }
+            return;
+        }
+    }
+    if swap_needed {
         swap(buf, sb);
     }
     if ifd.predictor == 2 {
@@ -307,6 +372,60 @@ fn geometry(ifd: &Ifd) -> Geometry {
             per_plane: ifd.height.div_ceil(ifd.rows_per_strip) as usize,
         },
     }
+}
+
+/// Checks, before anything is allocated, that the chunks of sample plane `s` of a page exist,
+/// lie inside the file, and could hold the page (uncompressed: every byte; compressed: at most
+/// the codec's largest expansion), so a lying header is refused without allocating.
+pub fn check_page(file_len: u64, ifd: &Ifd, s: usize) -> Result<(), Fault> {
+    check_codec(ifd)?;
+    let g = geometry(ifd);
+    let plane = if ifd.planar == 2 { s } else { 0 };
+    let first = plane * g.per_plane;
+    let need_chunks = first + g.per_plane;
+    if ifd.offsets.len() < need_chunks
+        || (ifd.counts.len() < need_chunks && !(ifd.compression == 1 && ifd.counts.is_empty()))
+    {
+        return Err(Fault::Invalid(format!(
+            "page lists {} strip/tile offsets and {} byte counts, needs {need_chunks}",
+            ifd.offsets.len(),
+            ifd.counts.len()
+        )));
+    }
+    let page_bytes =
+        ifd.width as u64 * ifd.height as u64 * ifd.chunk_spp() as u64 * ifd.sample_bytes() as u64;
+    let mut stored = 0u64;
+    for i in first..need_chunks {
+        let off = ifd.offsets[i];
+        let count = ifd
+            .counts
+            .get(i)
+            .copied()
+            .unwrap_or(page_bytes / g.per_plane.max(1) as u64);
+        if !crate::io::source::fits(off, count, file_len) {
+            return Err(Fault::Truncated(format!(
+                "strip/tile {i} (byte {off}, {count} bytes) lies past the end of the file ({file_len} bytes)"
+            )));
+        }
+        stored = stored.saturating_add(count);
+    }
+    let ratio: u64 = match ifd.compression {
+        1 => 1,
+        32773 => 128,
+        8 | 32946 => 1100,
+        _ => 4100,
+    };
+    if ifd.compression != 1 && stored.saturating_mul(ratio).saturating_add(4096) < page_bytes {
+        return Err(Fault::Truncated(format!(
+            "a {page_bytes}-byte page stored in {stored} compressed bytes is impossible"
+        )));
+    }
+    if ifd.compression == 1 && stored < page_bytes && ifd.tile.is_none() {
+        return Err(Fault::Truncated(format!(
+            "page needs {page_bytes} bytes, its strips hold {stored}"
+        )));
+    }
+    Ok(())
 }
 
 /// Reads and decodes chunk `idx` into `out` (exactly `out.len()` bytes expected).

@@ -116,7 +116,11 @@ impl TiffReader {
                 )));
             }
             let cplanes = if spp > 1 { sc.div_ceil(spp).max(1) } else { sc };
-            let table = o.page_table([sz, cplanes, st], pages.len());
+            let this = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let table = o.page_table([sz, cplanes, st], pages.len(), &this);
             for (i, &p) in table.iter().enumerate() {
                 if let Some(p) = p {
                     if !pages[p].same_shape(&first) {
@@ -376,6 +380,9 @@ impl TiffReader {
         let planes: Vec<(usize, usize)> = (0..d as usize)
             .map(|z| self.page_of(0, z, 0))
             .collect::<Result<_, _>>()?;
+        for &(p, s) in &planes {
+            decode::check_page(self.src.len(), &self.pages[p], s)?;
+        }
         let mut v = vec![0u32; n];
         v.par_chunks_mut(plane.max(1))
             .zip(planes.par_iter())
@@ -401,6 +408,9 @@ impl ChannelReader for TiffReader {
         let planes: Vec<(usize, usize)> = (0..d as usize)
             .map(|z| self.page_of(c, z, t))
             .collect::<Result<_, _>>()?;
+        for &(p, s) in &planes {
+            decode::check_page(self.src.len(), &self.pages[p], s)?;
+        }
         let src = &self.src;
         let le = self.le;
         let pages = &self.pages;
