@@ -232,21 +232,28 @@ pub fn one_stroke(
 
 /// The accuracy sweep (iterations × threshold) on both scenes, and the speed benchmark;
 /// writes `brush_accuracy.svg` and `brush.json` into `out_dir`. `open_cl` makes a fresh
-/// OpenCL context (or `None`).
+/// OpenCL context (or `None`). `quick`: a 3 × 3 sweep instead of 7 × 7 (for CI smoke runs).
 pub fn run(
     out_dir: &Path,
+    quick: bool,
     open_cl: &dyn Fn() -> Option<ComputeContext>,
 ) -> Result<Value, SegmentError> {
-    let iters = [0u32, 1, 2, 5, 10, 20, 40];
-    let thresholds = [0.05, 0.1, 0.2, 0.3, 0.35, 0.4, 0.45];
+    let (iters, thresholds): (&[u32], &[f64]) = if quick {
+        (&[0, 2, 10], &[0.1, 0.3, 0.45])
+    } else {
+        (
+            &[0, 1, 2, 5, 10, 20, 40],
+            &[0.05, 0.1, 0.2, 0.3, 0.35, 0.4, 0.45],
+        )
+    };
     let scenes = [
         two_spheres([96, 96, 64], 10.0, 256),
         tube([128, 96, 32], 4.0, 256),
     ];
     let mut sweep = Vec::new();
     for s in &scenes {
-        for &t in &thresholds {
-            for &it in &iters {
+        for &t in thresholds {
+            for &it in iters {
                 let params = BrushParams {
                     threshold: t,
                     ..BrushParams::default()
@@ -260,13 +267,14 @@ pub fn run(
             }
         }
     }
-    let speed = speed_benchmark(open_cl)?;
+    let speed = speed_benchmark(if quick { 2 } else { 6 }, open_cl)?;
     let chart = out_dir.join("brush_accuracy.svg");
-    if let Err(e) = chart_svg(&chart, &sweep, &thresholds) {
+    if let Err(e) = chart_svg(&chart, &sweep, thresholds) {
         tracing::warn!("chart {}: {e}", chart.display());
     }
     let v = json!({
         "suite": "brush",
+        "quick": quick,
         "sweep": sweep,
         "speed": speed,
         "chart": chart.display().to_string(),
@@ -281,8 +289,10 @@ pub fn run(
 }
 
 /// The speed target: one select stroke, r2 = 30 px, 10 iterations, on a 256×256×60 16-bit
-/// channel in a 512×512 view; median of 5 runs per backend.
+/// channel in a 512×512 view; `strokes` strokes per backend, the first a warm-up (kernel JIT),
+/// the median of the rest reported.
 pub fn speed_benchmark(
+    strokes: usize,
     open_cl: &dyn Fn() -> Option<ComputeContext>,
 ) -> Result<Value, SegmentError> {
     let dims = [256, 256, 60];
@@ -314,7 +324,7 @@ pub fn speed_benchmark(
         let mut runs = Vec::new();
         let mut last = None;
         // One warm-up (kernel JIT, caches), then 5 timed strokes.
-        for i in 0..6 {
+        for i in 0..strokes.max(2) {
             sel.mask = Mask::empty(dims);
             let r = sel.apply(&s.view, &s.stroke)?;
             if i > 0 {

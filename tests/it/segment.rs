@@ -726,6 +726,18 @@ fn segment_command_on_a_file_with_a_starting_mask_and_delete() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
 
+#[test]
+fn the_benchmark_runs_quickly_and_writes_json_and_chart() {
+    let out = scratch("segment-bench");
+    let v = fluorender::segment::bench::run(&out, true, &cl).unwrap();
+    assert_eq!(v["suite"], "brush");
+    assert_eq!(v["sweep"].as_array().unwrap().len(), 2 * 9);
+    assert!(v["speed"]["results"][0]["median_ms"].as_f64().unwrap() > 0.0);
+    let svg = std::fs::read_to_string(out.join("brush_accuracy.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("Dice"));
+    assert!(out.join("brush.json").exists());
+}
+
 /// The accuracy-vs-speed sweep and the speed benchmark (a benchmark, not a timed test):
 /// `cargo test --release brush_benchmark -- --ignored --nocapture` writes
 /// `target/bench-brush/brush.json` and `brush_accuracy.svg`.
@@ -734,7 +746,7 @@ fn segment_command_on_a_file_with_a_starting_mask_and_delete() {
 fn brush_benchmark() {
     let out = crate::support::repo().join("target").join("bench-brush");
     std::fs::create_dir_all(&out).unwrap();
-    let v = fluorender::segment::bench::run(&out, &cl).unwrap();
+    let v = fluorender::segment::bench::run(&out, false, &cl).unwrap();
     println!("{}", serde_json::to_string_pretty(&v["speed"]).unwrap());
 }
 
@@ -742,7 +754,7 @@ fn brush_benchmark() {
 #[test]
 #[ignore]
 fn brush_speed() {
-    let v = fluorender::segment::bench::speed_benchmark(&cl).unwrap();
+    let v = fluorender::segment::bench::speed_benchmark(6, &cl).unwrap();
     for r in v["results"].as_array().unwrap() {
         println!(
             "{}: median {:.1} ms, stages {}",
