@@ -159,9 +159,6 @@ mod tests {
         for step in 0..5u8 {
             let b = VoxelBox::new([step as u32, 1, 2], [2, 3, 1]);
             let before = read_box(&m, &b);
-            for v in &mut m.data[..] {
-                let _ = v;
-            }
             let src = vec![10 + step; b.voxel_count()];
             write_box(&mut m, &b, &src);
             let cb = changed_box(&m, &b, &before);
