@@ -114,6 +114,9 @@ pub struct SegmentArgs {
     /// The channel to segment (index over all inputs' channels, 0-based).
     #[arg(long, default_value_t = 0, value_name = "C")]
     pub channel: usize,
+    /// Time point of the inputs (0-based, as `render`).
+    #[arg(long, default_value_t = 0, value_name = "T")]
+    pub time: usize,
     /// Compute backend; default the fastest measured on CPUs (rust), see README.
     #[arg(long, value_enum, value_name = "opencl|rust")]
     pub backend: Option<crate::compute::Backend>,

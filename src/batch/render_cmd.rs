@@ -108,7 +108,7 @@ fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scen
     Ok(Scene::new(channels))
 }
 
-fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
+pub(crate) fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     let mut scene = match (args.demo, args.inputs.is_empty()) {
         (Some(_), false) => {
             return Err(UsageError("give either --demo or input files, not both".into()).into());

@@ -4,69 +4,41 @@ use super::UsageError;
 use crate::assets::Assets;
 use crate::cli::{Cli, RenderArgs, SegmentArgs};
 use crate::compute::Backend;
-use crate::scene::{ChannelSettings, Scene, SceneChannel};
+use crate::scene::Scene;
 use crate::segment::script::{self, Step};
+use crate::segment::selector::volume_of;
 use crate::segment::{Selector, ViewSpec};
-use crate::volume::demo::DemoAtlas;
 use crate::volume::Volume;
 use anyhow::Context as _;
 use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// The scene and the full voxels of the channel to segment.
+/// The scene exactly as `render` builds it from the same inputs and view flags (lazy channel
+/// sources, FluoRender's default colours), and the full voxels of the channel to segment.
 fn load(args: &SegmentArgs) -> anyhow::Result<(Scene, Volume)> {
-    if let Some(n) = args.demo {
-        if !args.inputs.is_empty() {
-            return Err(UsageError("give either INPUT files or --demo, not both".into()).into());
-        }
-        if !(1..=1024).contains(&n) {
-            return Err(UsageError(format!("--demo {n} is outside 1..=1024 channels")).into());
-        }
-        let atlas = DemoAtlas::with_channels(n);
-        if args.channel >= n {
-            return Err(UsageError(format!(
-                "--channel {}: the demo has {n} channels",
-                args.channel
-            ))
-            .into());
-        }
-        let scene = Scene::demo(&atlas);
-        let ch = atlas.channel(args.channel);
-        let vol = Volume::new(ch.name.clone(), atlas.dims, ch.to_full(atlas.dims))?;
-        return Ok((scene, vol));
-    }
-    if args.inputs.is_empty() {
+    if args.inputs.is_empty() && args.demo.is_none() {
         return Err(UsageError("nothing to segment: give INPUT files or --demo".into()).into());
     }
-    let mut vols = Vec::new();
-    for path in &args.inputs {
-        let ds = crate::io::open(path)?;
-        for c in 0..ds.info.channels.len() {
-            vols.push(ds.read(c, 0)?);
-        }
-    }
-    if args.channel >= vols.len() {
+    let mut r = view_flags(args)?;
+    r.inputs = args.inputs.clone();
+    r.demo = args.demo;
+    r.time = args.time;
+    let scene = super::render_cmd::build_scene(&r)?;
+    let Some(ch) = scene.channels.get(args.channel) else {
         return Err(UsageError(format!(
-            "--channel {}: the inputs have {} channels",
+            "--channel {}: the scene has {} channel(s)",
             args.channel,
-            vols.len()
+            scene.channels.len()
         ))
         .into());
-    }
-    let vol = vols[args.channel].clone();
-    let channels = vols
-        .into_iter()
-        .map(|v| SceneChannel {
-            name: v.name.clone(),
-            source: Arc::new(v),
-            settings: ChannelSettings::default(),
-        })
-        .collect();
-    Ok((Scene::new(channels), vol))
+    };
+    let vol = volume_of(ch);
+    Ok((scene, vol))
 }
 
-/// `render`'s arguments with every default, for [`super::render_cmd::apply_view_flags`].
+/// `render`'s arguments with every default and the segment view flags, for
+/// [`super::render_cmd::build_scene`].
 fn view_flags(args: &SegmentArgs) -> anyhow::Result<RenderArgs> {
     use clap::{Args as _, FromArgMatches as _};
     let cmd = RenderArgs::augment_args(clap::Command::new("segment-view"));
@@ -85,8 +57,7 @@ pub(super) fn run(cli: &Cli, args: &SegmentArgs, assets: &Assets) -> anyhow::Res
     let text = std::fs::read_to_string(&args.strokes)
         .with_context(|| format!("cannot read the stroke script {}", args.strokes.display()))?;
     let steps = script::parse(&args.strokes.display().to_string(), &text)?;
-    let (mut scene, vol) = load(args)?;
-    super::render_cmd::apply_view_flags(&mut scene, &view_flags(args)?)?;
+    let (scene, vol) = load(args)?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let settings = scene.channels[args.channel].settings.clone();
     let vol = Arc::new(vol);
