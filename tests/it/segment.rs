@@ -706,6 +706,40 @@ fn segment_command_on_a_file_with_a_starting_mask_and_delete() {
     );
     let dv = fluorender::io::read_volume(&del, None, None).unwrap();
     assert_eq!(dv.dims, s.volume.dims);
+    // The strokes' pixels are `render`'s pixels: its voxel → pixel matrix for this file and
+    // view is the one the brush used.
+    let png = d.join("view.png");
+    let o = run(
+        &[
+            "render",
+            input.to_str().unwrap(),
+            "--size",
+            "128x128",
+            "-o",
+            png.to_str().unwrap(),
+            "--json",
+        ],
+        &[],
+    );
+    if o.status.success() {
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let m: Vec<f64> = v["pixel_from_voxel"][0]["matrix"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let want = s
+            .view
+            .camera
+            .pixel_from_voxel(s.volume.dims, s.volume.spacing, 128, 128)
+            .to_cols_array();
+        for (a, b) in m.iter().zip(want) {
+            assert!((a - b).abs() < 1e-9, "{m:?} vs {want:?}");
+        }
+    } else {
+        skip_or_fail(&format!("render failed (no GL?): {}", text(&o)));
+    }
     // Usage errors: no input, a channel that does not exist.
     let o = run(&["segment", "--strokes", "x.json", "-o", "m.msk"], &[]);
     assert!(!o.status.success());
