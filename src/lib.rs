@@ -15,6 +15,7 @@
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
 //! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge; filters (user `kernel_main` kernels, built-ins in OpenCL and Rust) | CL |
 //! | [`render`] | renderers over `gpu` | GL |
+//! | [`segment`] | brush strokes → 3-D mask (init, occlusion, diffusion), undo, extract | CL |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |
 //!
@@ -31,4 +32,5 @@ pub mod gpu;
 pub mod io;
 pub mod render;
 pub mod scene;
+pub mod segment;
 pub mod volume;

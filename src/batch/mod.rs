@@ -7,6 +7,7 @@ mod doctor_cmd;
 mod filter_cmd;
 mod info_cmd;
 mod render_cmd;
+mod segment_cmd;
 
 use crate::assets::Assets;
 use crate::cli::{Cli, Command};
@@ -56,6 +57,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Info(a) => info_cmd::run(a),
         Command::Convert(a) => convert_cmd::run(a),
+        Command::Segment(a) => segment_cmd::run(&cli, a, &assets),
         Command::Filter(a) => filter_cmd::run(&cli, a, &assets),
     }
 }

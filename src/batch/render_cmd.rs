@@ -108,7 +108,7 @@ fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scen
     Ok(Scene::new(channels))
 }
 
-fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
+pub(crate) fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     let mut scene = match (args.demo, args.inputs.is_empty()) {
         (Some(_), false) => {
             return Err(UsageError("give either --demo or input files, not both".into()).into());
@@ -128,7 +128,7 @@ fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
-fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> {
+pub(crate) fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> {
     if !(args.zoom.is_finite() && args.zoom > 0.0) {
         return Err(UsageError(format!("--zoom {} must be a positive number", args.zoom)).into());
     }
