@@ -19,6 +19,8 @@ pub enum Suite {
     Io,
     /// Built-in filters on OpenCL and Rust (and scipy.ndimage), ms and error.
     Filters,
+    /// The brush: Dice against ms over iterations and thresholds, stroke speed per backend.
+    Brush,
     /// Every suite.
     All,
 }
@@ -120,11 +122,28 @@ pub fn run(
         suites.insert("filters".into(), v);
         report.push(html);
     }
+    if matches!(suite, Suite::Brush | Suite::All) {
+        let a = assets.clone();
+        let open_cl = move || crate::compute::open(None, &a).ok().flatten();
+        let v = crate::segment::bench::run(out, quick, &open_cl)?;
+        suites.insert("brush".into(), v);
+        report.push(
+            "<h2>Brush</h2><p>Dice against the ground truth over iterations and thresholds, against ms per stroke \
+             (two spheres on the view axis, a tube).</p><p><img src=brush_accuracy.svg></p>"
+                .into(),
+        );
+    }
     // The stability table: every "where the method fails" case with its outcome.
     let mut stability = Vec::new();
     if matches!(suite, Suite::Render | Suite::All) {
         let gpu = crate::gpu::GpuContext::headless(gl)?;
         stability.extend(stability::render_cases(&gpu, assets));
+    }
+    if matches!(suite, Suite::Brush | Suite::All) {
+        stability.extend(stability::brush_cases());
+    }
+    if matches!(suite, Suite::Filters | Suite::All) {
+        stability.extend(stability::filter_cases(assets));
     }
     let stab_rows: Vec<Vec<String>> = stability
         .iter()

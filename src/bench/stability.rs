@@ -214,6 +214,181 @@ pub fn render_cases(gpu: &GpuContext, assets: &Assets) -> Vec<StabilityRow> {
     rows
 }
 
+/// The brush's edge cases (segment issue, "where the method fails").
+pub fn brush_cases() -> Vec<StabilityRow> {
+    use crate::segment::bench::{dice, leaked, one_stroke, two_spheres};
+    use crate::segment::paint::StrokePoint;
+    use crate::segment::{BrushParams, Selector};
+    let s = two_spheres([48, 48, 40], 7.0, 128);
+    let params = |t: f64| BrushParams {
+        threshold: t,
+        ..BrushParams::default()
+    };
+    let mut rows = Vec::new();
+    let mut push = |case: &str, outcome: String, ok: bool| {
+        rows.push(StabilityRow {
+            suite: "brush".into(),
+            case: case.into(),
+            outcome,
+            ok,
+        })
+    };
+    let selector = || {
+        let mut sel = Selector::new(Arc::new(s.volume.clone()), ChannelSettings::default());
+        sel.params = params(0.3);
+        sel
+    };
+    match one_stroke(&s, params(0.3), 10, None) {
+        Ok((m, ms, _)) => push(
+            "stroke over the front of two spheres on the view axis",
+            format!(
+                "Dice {:.3}, {} voxels of the hidden sphere, {ms:.0} ms",
+                dice(&m, &s.truth),
+                leaked(&m, &s.other)
+            ),
+            leaked(&m, &s.other) == 0,
+        ),
+        Err(e) => push(
+            "stroke over the front of two spheres",
+            format!("error: {e}"),
+            false,
+        ),
+    }
+    let mut empty = s.stroke.clone();
+    empty.points = vec![StrokePoint {
+        x: 5.0,
+        y: 5.0,
+        pressure: 1.0,
+    }];
+    match selector().apply(&s.view, &empty) {
+        Ok(r) => push(
+            "stroke over empty space",
+            format!("{} voxels selected", r.selected),
+            r.selected == 0,
+        ),
+        Err(e) => push("stroke over empty space", format!("error: {e}"), false),
+    }
+    match one_stroke(&s, params(1.0), 10, None) {
+        Ok((m, _, _)) => push(
+            "threshold 1",
+            format!("{} voxels selected", m.selected()),
+            m.selected() == 0,
+        ),
+        Err(e) => push("threshold 1", format!("error: {e}"), false),
+    }
+    match one_stroke(&s, params(0.0), 40, None) {
+        Ok((m, _, _)) => push(
+            "threshold 0 (g ≈ 1 everywhere: leak)",
+            format!(
+                "{} voxels selected for a {}-voxel target: leaks through the background, bounded by the outer disc",
+                m.selected(),
+                s.truth.selected()
+            ),
+            m.selected() > s.truth.selected(),
+        ),
+        Err(e) => push("threshold 0", format!("error: {e}"), false),
+    }
+    let mut out = s.stroke.clone();
+    out.points = vec![StrokePoint {
+        x: -500.0,
+        y: 1e6,
+        pressure: 1.0,
+    }];
+    match selector().apply(&s.view, &out) {
+        Ok(r) => push(
+            "stroke outside the view and the volume",
+            format!(
+                "{} voxels selected, empty dirty box: {}",
+                r.selected,
+                r.dirty_box.is_empty()
+            ),
+            r.selected == 0 && r.dirty_box.is_empty(),
+        ),
+        Err(e) => push("stroke outside the view", format!("error: {e}"), false),
+    }
+    let mut huge = s.stroke.clone();
+    huge.r1 = 2000.0;
+    huge.r2 = 4000.0;
+    let mut sel = selector();
+    match sel.apply(&s.view, &huge) {
+        Ok(_) => push(
+            "brush larger than the view",
+            format!(
+                "front sphere Dice {:.3}; {} hidden voxels leak in through the silhouette rim (as in FluoRender)",
+                dice(&sel.mask, &s.truth),
+                leaked(&sel.mask, &s.other)
+            ),
+            true,
+        ),
+        Err(e) => push("brush larger than the view", format!("error: {e}"), false),
+    }
+    let mut bad = s.stroke.clone();
+    bad.r1 = f64::NAN;
+    match selector().apply(&s.view, &bad) {
+        Ok(_) => push("NaN radius", "accepted".into(), false),
+        Err(e) => push("NaN radius", format!("refused: {e}"), true),
+    }
+    rows
+}
+
+/// The filters' edge cases (filter issue): a user kernel with a syntax error, one that writes
+/// out of range, the Rust backend asked for a user kernel.
+pub fn filter_cases(assets: &Assets) -> Vec<StabilityRow> {
+    use crate::compute::filter::{self, FilterKernel, FilterOptions};
+    let mut rows = Vec::new();
+    let Ok(Some(cl)) = crate::compute::open(None, assets) else {
+        rows.push(StabilityRow {
+            suite: "filters".into(),
+            case: "user kernels".into(),
+            outcome: "no OpenCL device: user kernels need one (built-ins fall back to Rust)".into(),
+            ok: true,
+        });
+        return rows;
+    };
+    let vol = Volume::new(
+        "v",
+        [12, 10, 8],
+        Voxels::U8((0..960).map(|i| (i % 251) as u8).collect()),
+    )
+    .unwrap_or_else(|_| unreachable_volume());
+    let mut run = |case: &str, src: &str, expect_err: bool| {
+        let k = FilterKernel::User {
+            file: "stability.cl".into(),
+            source: src.into(),
+        };
+        let r = filter::filter_volume(Some(&cl), assets, &vol, &k, &FilterOptions::default());
+        let (outcome, ok) = match r {
+            Ok(_) => ("ran".to_string(), !expect_err),
+            Err(e) => (
+                format!("refused: {}", e.to_string().lines().next().unwrap_or("")),
+                expect_err,
+            ),
+        };
+        rows.push(StabilityRow {
+            suite: "filters".into(),
+            case: case.into(),
+            outcome,
+            ok,
+        });
+    };
+    run(
+        "user kernel with a syntax error",
+        "#define DWL unsigned char\n#define VSCL 255\n__kernel void kernel_main(read_only image3d_t data, __global DWL* result, unsigned int x, unsigned int y, unsigned int z) { result[0] = oops; }\n",
+        true,
+    );
+    run(
+        "user kernel without kernel_main",
+        "__kernel void other(__global uchar* r) { r[0] = 1; }\n",
+        true,
+    );
+    run(
+        "user kernel writing past its brick",
+        "#define DWL unsigned char\n#define VSCL 255\n__kernel void kernel_main(read_only image3d_t data, __global DWL* result, unsigned int x, unsigned int y, unsigned int z) { int i = get_global_id(0); if (i == 0) result[x*y*z + 6] = 1; }\n",
+        true,
+    );
+    rows
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
