@@ -13,11 +13,13 @@
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
 //! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
 //! | [`render`] | renderers over `gpu` | GL |
+//! | [`analysis`] | connected components, statistics, rulers, channel arithmetic, colocalisation | CL (optional) |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |
 //!
 //! Dependencies point one way: model modules never import `gpu` or `compute`.
 
+pub mod analysis;
 pub mod assets;
 pub mod batch;
 pub mod cli;

@@ -9,6 +9,8 @@
 #[path = "it/support.rs"]
 mod support;
 
+#[path = "it/analysis.rs"]
+mod analysis;
 #[path = "it/bridge.rs"]
 mod bridge;
 #[path = "it/cli.rs"]
