@@ -257,27 +257,63 @@ impl SliceRuns {
     }
 }
 
+/// Index of the first non-zero byte of `row` at or after `x`, or `row.len()`; eight bytes at
+/// a time.
+#[inline]
+fn next_nonzero(row: &[u8], mut x: usize) -> usize {
+    let n = row.len();
+    while x + 8 <= n {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(&row[x..x + 8]);
+        let w = u64::from_le_bytes(w);
+        if w != 0 {
+            return x + (w.trailing_zeros() / 8) as usize;
+        }
+        x += 8;
+    }
+    while x < n && row[x] == 0 {
+        x += 1;
+    }
+    x
+}
+
+/// Index of the first zero byte of `row` at or after `x`, or `row.len()`; eight bytes at a
+/// time (the lowest byte flagged by the has-zero-byte trick is always a true zero).
+#[inline]
+fn next_zero(row: &[u8], mut x: usize) -> usize {
+    const LO: u64 = 0x0101_0101_0101_0101;
+    const HI: u64 = 0x8080_8080_8080_8080;
+    let n = row.len();
+    while x + 8 <= n {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(&row[x..x + 8]);
+        let w = u64::from_le_bytes(w);
+        let z = w.wrapping_sub(LO) & !w & HI;
+        if z != 0 {
+            return x + (z.trailing_zeros() / 8) as usize;
+        }
+        x += 8;
+    }
+    while x < n && row[x] != 0 {
+        x += 1;
+    }
+    x
+}
+
 fn slice_runs(slice: &[u8], nx: usize, ny: usize) -> SliceRuns {
     let mut runs = Vec::new();
     let mut row_start = Vec::with_capacity(ny + 1);
     for y in 0..ny {
         row_start.push(runs.len() as u32);
         let row = &slice[y * nx..(y + 1) * nx];
-        let mut x = 0usize;
+        let mut x = next_nonzero(row, 0);
         while x < nx {
-            match row[x..].iter().position(|&v| v != 0) {
-                None => break,
-                Some(p) => x += p,
-            }
-            let start = x;
-            match row[x..].iter().position(|&v| v == 0) {
-                None => x = nx,
-                Some(p) => x += p,
-            }
+            let end = next_zero(row, x);
             runs.push(Run {
-                x0: start as u32,
-                x1: x as u32,
+                x0: x as u32,
+                x1: end as u32,
             });
+            x = next_nonzero(row, end);
         }
     }
     row_start.push(runs.len() as u32);
@@ -305,6 +341,18 @@ impl UnionFind<'_> {
         }
     }
 
+    /// Union of `a` with an earlier run `b < a`: while `a` is still its own root it is simply
+    /// hooked under `b`'s root (smaller than `a`), saving a find.
+    #[inline]
+    fn union_earlier(&mut self, a: u32, b: u32) {
+        if self.parent[(a - self.base) as usize] == a {
+            let rb = self.find(b);
+            self.parent[(a - self.base) as usize] = rb;
+        } else {
+            self.union(a, b);
+        }
+    }
+
     #[inline]
     fn union(&mut self, a: u32, b: u32) {
         let ra = self.find(a);
@@ -317,14 +365,15 @@ impl UnionFind<'_> {
     }
 }
 
-/// Joins every run of `a` with the runs of `b` it touches, `d` = allowed x offset (0 or 1).
+/// Joins every run of `a` with the runs of `b` (an earlier row) it touches, `d` = allowed x
+/// offset (0 or 1).
 #[inline]
 fn connect_rows(uf: &mut UnionFind, a: &[Run], a_id: u32, b: &[Run], b_id: u32, d: u32) {
     let (mut i, mut j) = (0usize, 0usize);
     while i < a.len() && j < b.len() {
         let (ra, rb) = (a[i], b[j]);
         if ra.x0 < rb.x1 + d && rb.x0 < ra.x1 + d {
-            uf.union(a_id + i as u32, b_id + j as u32);
+            uf.union_earlier(a_id + i as u32, b_id + j as u32);
         }
         if ra.x1 < rb.x1 {
             i += 1;
