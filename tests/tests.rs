@@ -11,6 +11,8 @@ mod support;
 
 #[path = "it/analysis.rs"]
 mod analysis;
+#[path = "it/analysis_cli.rs"]
+mod analysis_cli;
 #[path = "it/bridge.rs"]
 mod bridge;
 #[path = "it/cli.rs"]

@@ -2,6 +2,7 @@
 //!
 //! One file per command group; `run` only dispatches.
 
+mod analysis_cmd;
 mod convert_cmd;
 mod doctor_cmd;
 mod info_cmd;
@@ -23,5 +24,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
         Command::Info(a) => info_cmd::run(a),
         Command::Convert(a) => convert_cmd::run(a),
+        Command::Components(a) => analysis_cmd::components_run(&cli, a, &assets),
+        Command::Measure(a) => analysis_cmd::measure_run(a),
+        Command::Calc(a) => analysis_cmd::calc_run(a),
+        Command::Colocalize(a) => analysis_cmd::colocalize_run(a),
     }
 }
