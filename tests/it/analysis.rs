@@ -258,27 +258,6 @@ fn shared_data() -> Option<PathBuf> {
     p.is_dir().then_some(p)
 }
 
-/// Decodes an 8-bit multi-page TIFF into (dims, voxels).
-fn read_u8_stack(path: &Path) -> ([u32; 3], Vec<u8>) {
-    let f = std::fs::File::open(path).unwrap();
-    let mut dec = tiff::decoder::Decoder::new(std::io::BufReader::new(f)).unwrap();
-    let (w, h) = dec.dimensions().unwrap();
-    let mut data = Vec::new();
-    let mut pages = 0;
-    loop {
-        match dec.read_image().unwrap() {
-            tiff::decoder::DecodingResult::U8(v) => data.extend_from_slice(&v),
-            _ => panic!("{}: not 8-bit", path.display()),
-        }
-        pages += 1;
-        if !dec.more_images() {
-            break;
-        }
-        dec.next_image().unwrap();
-    }
-    ([w, h, pages], data)
-}
-
 /// scipy.ndimage.label on xyz_8bit_binary__spots.tif: the same 18 objects at 6, 18 and 26
 /// (sizes and first voxels in raster order).
 const SPOTS_SIZES: [u64; 18] = [
@@ -300,9 +279,9 @@ fn real_spots_have_18_objects_at_every_connectivity() {
         eprintln!("SKIP: {} not present", path.display());
         return;
     }
-    let (dims, data) = read_u8_stack(&path);
+    let vol = fluorender::io::read_volume(&path, None, None).unwrap();
+    let dims = vol.dims;
     assert_eq!(dims, [95, 93, 17]);
-    let vol = Volume::new("spots", dims, Voxels::U8(data)).unwrap();
     let _cl = CL_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let cl = compute::open(None, &disk_assets()).unwrap();
     for conn in CONNS {
