@@ -2,7 +2,8 @@
 //! 26-connected labelling of a generated blob mask with the Rust labeller (all threads and one
 //! thread), optionally the OpenCL one, and — when a Python with `cc3d` / `scipy` is found —
 //! `cc3d.connected_components` and `scipy.ndimage.label` on the same bytes in the same run,
-//! with a checksum of each labelling so agreement is checked, not assumed.
+//! with a checksum of each labelling so agreement is checked, not assumed. (cc3d returns the
+//! smallest label type that fits, often uint16; ours is always the u32 of a `.lbl`.)
 //!
 //! Python is looked up as `FLUORENDER_BENCH_PYTHON`, else `python3`; its absence is reported
 //! in the JSON, not an error.
@@ -115,7 +116,12 @@ def timed(f):
 try:
     import cc3d
     l, times = timed(lambda: cc3d.connected_components(a, connectivity=26))
-    out["cc3d"] = {"version": getattr(cc3d, "__version__", "?"), "ms_best": min(times), "ms_all": times,
+    try:
+        import importlib.metadata as md
+        version = md.version("connected-components-3d")
+    except Exception:
+        version = getattr(cc3d, "__version__", "?")
+    out["cc3d"] = {"version": version, "ms_best": min(times), "ms_all": times, "dtype": str(l.dtype),
                    "count": int(l.max()), "checksum": checksum(l)}
     del l
 except Exception as e:
@@ -124,7 +130,7 @@ try:
     import scipy, scipy.ndimage as ndi
     st = np.ones((3, 3, 3), dtype=bool)
     (l, count), times = timed(lambda: ndi.label(a, structure=st))
-    out["scipy"] = {"version": scipy.__version__, "ms_best": min(times), "ms_all": times,
+    out["scipy"] = {"version": scipy.__version__, "ms_best": min(times), "ms_all": times, "dtype": str(l.dtype),
                     "count": int(count), "checksum": checksum(l)}
     del l
 except Exception as e:

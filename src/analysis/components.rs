@@ -345,10 +345,13 @@ impl UnionFind<'_> {
     /// hooked under `b`'s root (smaller than `a`), saving a find.
     #[inline]
     fn union_earlier(&mut self, a: u32, b: u32) {
-        if self.parent[(a - self.base) as usize] == a {
+        let pa = self.parent[(a - self.base) as usize];
+        if pa == a {
             let rb = self.find(b);
             self.parent[(a - self.base) as usize] = rb;
-        } else {
+        } else if self.parent[(b - self.base) as usize] != pa {
+            // Most neighbours of a run already hang from the root it was hooked under; the
+            // check above skips both finds for them.
             self.union(a, b);
         }
     }
