@@ -179,7 +179,10 @@ fn python_peers(opts: &BenchOptions, mask: &[u8]) -> Value {
     }
 }
 
-fn time_rust(mask: &[u8], dims: [u32; 3], reps: usize) -> Result<(Vec<f64>, usize, u64), String> {
+/// Times (ms of each repetition), component count, checksum — or why it failed.
+type Timing = Result<(Vec<f64>, usize, u64), String>;
+
+fn time_rust(mask: &[u8], dims: [u32; 3], reps: usize) -> Timing {
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..reps.max(1) {
@@ -203,19 +206,18 @@ pub fn run(opts: &BenchOptions, cl: Option<&ComputeContext>) -> Value {
     let gen_ms = t.elapsed().as_secs_f64() * 1e3;
     let fg = mask.iter().filter(|&&v| v != 0).count() as f64 / mask.len().max(1) as f64;
     let threads = rayon::current_num_threads();
-    let rust = match time_rust(&mask, opts.dims, opts.reps) {
-        Ok((times, count, sum)) => json!({ "threads": threads, "ms_best": best(&times),
-            "ms_all": times, "count": count, "checksum": sum }),
-        Err(e) => json!({ "error": e }),
+    // Rust is timed before and after the Python peers (best of both halves), so that on a
+    // shared machine both sides see the same spells of load.
+    let pool1 = rayon::ThreadPoolBuilder::new().num_threads(1).build();
+    let time_both = |runs: &mut Vec<Timing>| {
+        runs.push(time_rust(&mask, opts.dims, opts.reps));
+        runs.push(match &pool1 {
+            Ok(pool) => pool.install(|| time_rust(&mask, opts.dims, opts.reps)),
+            Err(e) => Err(e.to_string()),
+        });
     };
-    let rust_1 = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
-        Ok(pool) => match pool.install(|| time_rust(&mask, opts.dims, opts.reps)) {
-            Ok((times, count, sum)) => json!({ "threads": 1, "ms_best": best(&times),
-                "ms_all": times, "count": count, "checksum": sum }),
-            Err(e) => json!({ "error": e }),
-        },
-        Err(e) => json!({ "error": e.to_string() }),
-    };
+    let mut runs = Vec::new();
+    time_both(&mut runs);
     let opencl = match (opts.opencl, cl) {
         (false, _) => Value::Null,
         (true, None) => json!({ "error": "no OpenCL device" }),
@@ -232,8 +234,30 @@ pub fn run(opts: &BenchOptions, cl: Option<&ComputeContext>) -> Value {
     let python = if opts.skip_python {
         Value::Null
     } else {
-        python_peers(opts, &mask)
+        let p = python_peers(opts, &mask);
+        time_both(&mut runs);
+        p
     };
+    let summarize = |threads: usize, parts: Vec<&Timing>| {
+        let mut times = Vec::new();
+        let mut last = None;
+        for p in parts {
+            match p {
+                Ok((t, count, sum)) => {
+                    times.extend_from_slice(t);
+                    last = Some((*count, *sum));
+                }
+                Err(e) => return json!({ "error": e }),
+            }
+        }
+        match last {
+            Some((count, sum)) => json!({ "threads": threads, "ms_best": best(&times),
+                "ms_all": times, "count": count, "checksum": sum }),
+            None => json!({ "error": "no repetition ran" }),
+        }
+    };
+    let rust = summarize(threads, runs.iter().step_by(2).collect());
+    let rust_1 = summarize(1, runs.iter().skip(1).step_by(2).collect());
     let rust_sum = rust["checksum"].as_u64();
     let agree = |peer: &Value| -> Value {
         match (rust_sum, peer["checksum"].as_u64()) {
