@@ -7,6 +7,12 @@
 use fluorender::analysis::bench::{run, BenchOptions};
 
 fn main() {
+    // `cargo test --all-targets` (ci/test) runs bench targets too, without `--bench`: only
+    // check that it builds then.
+    if !std::env::args().any(|a| a == "--bench") {
+        eprintln!("components bench: not run (use cargo bench --bench components)");
+        return;
+    }
     let mut opts = BenchOptions::default();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
