@@ -678,3 +678,61 @@ fn colocalisation_methods() {
     assert_eq!(ratio[0][0], 100.0);
     assert!(ColocMethod::from_id(3).is_err());
 }
+
+#[test]
+fn statistics_of_16_bit_and_float_channels_are_in_channel_units() {
+    // 12-bit data in 16-bit samples: max 4095, values 1000 and 3000 in one 2-voxel component.
+    let mut v = Volume::new("c16", [3, 1, 1], Voxels::U16(vec![1000, 3000, 0])).unwrap();
+    v.max_value = 4095.0;
+    let l = components(&v, None, &ComponentOptions::default(), Backend::Rust, None).unwrap();
+    let rows = stats::analyze(&v, &l.labels, l.count(), &StatsOptions::default()).unwrap();
+    let r = &rows[0];
+    assert!((r.mean - 2000.0).abs() < 1e-6, "{}", r.mean);
+    assert!((r.min - 1000.0).abs() < 1e-6 && (r.max - 3000.0).abs() < 1e-6);
+    assert!((r.sigma - 1000.0).abs() < 1e-6);
+    assert!((r.sum_i - 4000.0 / 4095.0).abs() < 1e-9);
+    // Float: threshold in the stored units.
+    let f = Volume::new("f", [4, 1, 1], Voxels::F32(vec![0.5, 2.0, 0.1, 3.0])).unwrap();
+    let o = ComponentOptions {
+        threshold: Threshold::Raw(0.4),
+        ..Default::default()
+    };
+    assert_eq!(
+        components(&f, None, &o, Backend::Rust, None).unwrap().sizes,
+        [2, 1]
+    );
+    let o = ComponentOptions {
+        threshold: Threshold::Normalized(0.5), // of max 3.0 → 1.5
+        ..Default::default()
+    };
+    assert_eq!(
+        components(&f, None, &o, Backend::Rust, None).unwrap().sizes,
+        [1, 1]
+    );
+}
+
+#[test]
+fn growth_generator_respects_the_mask() {
+    let dims = [20, 12, 6];
+    let mut data = vec![0u8; 20 * 12 * 6];
+    for z in 1..5 {
+        for y in 2..10 {
+            for x in 2..18 {
+                data[(z * 12 + y) * 20 + x] = 220;
+            }
+        }
+    }
+    let vol = Volume::new("bar", dims, Voxels::U8(data)).unwrap();
+    // A mask cutting the bar at x = 10 grows two pieces.
+    let mut m = Mask::empty(dims);
+    for (i, v) in m.data.iter_mut().enumerate() {
+        *v = if i % 20 == 10 { 0 } else { 255 };
+    }
+    let params = GrowthParams {
+        min_size: Some(10),
+        ..Default::default()
+    };
+    let l = growth::generate(&vol, Some(&m), &params).unwrap();
+    assert_eq!(l.sizes, [8 * 8 * 4, 7 * 8 * 4]);
+    assert!(growth::generate(&vol, Some(&Mask::empty([2, 2, 2])), &params).is_err());
+}
