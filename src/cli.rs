@@ -238,6 +238,9 @@ pub struct ColocalizeArgs {
     /// Entries as a percentage of the row's diagonal.
     #[arg(long)]
     pub ratio: bool,
+    /// Only voxels selected in every channel's mask: one .msk per channel, in order.
+    #[arg(long, value_name = "M.msk")]
+    pub mask: Vec<PathBuf>,
     /// Print JSON instead of a tab-separated matrix.
     #[arg(long)]
     pub json: bool,

@@ -320,7 +320,25 @@ pub(super) fn colocalize_run(a: &ColocalizeArgs) -> anyhow::Result<()> {
         ratio: a.ratio,
         physical: false,
     };
-    let m = colocalize(&refs, None, &opts)?;
+    let masks = a
+        .mask
+        .iter()
+        .map(|p| io::read_mask(p))
+        .collect::<Result<Vec<Mask>, _>>()?;
+    if !masks.is_empty() && masks.len() != vols.len() {
+        return Err(UsageError(format!(
+            "--mask given {} times for {} channels: give one per channel or none",
+            masks.len(),
+            vols.len()
+        ))
+        .into());
+    }
+    let mask_refs: Vec<&Mask> = masks.iter().collect();
+    let m = colocalize(
+        &refs,
+        (!mask_refs.is_empty()).then_some(mask_refs.as_slice()),
+        &opts,
+    )?;
     if a.json {
         let names: Vec<&str> = vols.iter().map(|v| v.name.as_str()).collect();
         println!(

@@ -346,6 +346,28 @@ fn colocalize_prints_the_matrix() {
     let o = run(&["colocalize", s(&a), s(&a), "--count", "--json"], &[]);
     let j = json_of(&o);
     assert_eq!(j["matrix"][0][1], 55.0);
+    // Masks: only slices z = 0..3 (the cubes' z = 1, 2: 2 × 2 × 9 voxels).
+    let mut m = Mask::empty([12, 8, 6]);
+    m.data[..288].iter_mut().for_each(|v| *v = 255);
+    let msk = d.join("half.msk");
+    io::write_mask(&msk, &m, [0.5, 0.5, 2.0]).unwrap();
+    let o = run(
+        &[
+            "colocalize",
+            s(&a),
+            s(&a),
+            "--count",
+            "--mask",
+            s(&msk),
+            "--mask",
+            s(&msk),
+            "--json",
+        ],
+        &[],
+    );
+    assert_eq!(json_of(&o)["matrix"][0][1], 36.0);
+    let o = run(&["colocalize", s(&a), s(&a), "--mask", s(&msk)], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     let o = run(&["colocalize", s(&a), s(&a), "--method", "1"], &[]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).starts_with("1: a.tif\t2: a.tif\n"));
