@@ -12,9 +12,15 @@
 //! FluoRender's `(rcnt % seed) / seed + 1e−4` with `rcnt` counting the voxels visited so far
 //! (on the GPU it is an atomic counter, so the order there varies from run to run). Updates
 //! are in place, as on the GPU, so a label may travel further than one voxel per round.
+//!
+//! [`generate_opencl`] runs the same two kernels as FluoRender (`opencl/analysis/growth.cl`,
+//! on buffers); there the visiting order and `rcnt` are the device's, so results match the
+//! Rust version exactly only where the stop function is 0 or 1 everywhere and the growth
+//! converges (what the tests check).
 
 use super::components::{renumber_raster, Labeling};
 use super::{voxel_count, AnalysisError};
+use crate::compute::ComputeContext;
 use crate::volume::{Mask, Volume};
 
 /// Parameters of [`generate`]; defaults are FluoRender's XML defaults.
@@ -219,6 +225,124 @@ pub fn generate(
         }
     }
     let l = renumber_raster(dims, &label);
+    let mut l = super::components::filter_sizes(l, params.min_size, params.max_size);
+    l.labels.spacing = vol.spacing;
+    Ok(l)
+}
+
+/// [`generate`] on the OpenCL device: FluoRender's `ShuffleID` and `Grow` kernels
+/// (`opencl/analysis/growth.cl`), then the same renumbering and size filter.
+pub fn generate_opencl(
+    cl: &ComputeContext,
+    vol: &Volume,
+    mask: Option<&Mask>,
+    params: &GrowthParams,
+) -> Result<Labeling, AnalysisError> {
+    let dims = vol.dims;
+    if let Some(m) = mask {
+        if m.dims != dims {
+            return Err(AnalysisError::DimsMismatch {
+                what: format!("mask of {:?}", vol.name),
+                a: dims,
+                b: m.dims,
+            });
+        }
+    }
+    let n = voxel_count(dims);
+    if n == 0 {
+        return generate(vol, mask, params);
+    }
+    let lenx = bit_len(dims[0].max(dims[1]));
+    let lenz = bit_len(dims[2]);
+    if 2 * lenx + lenz > 31 {
+        return Err(AnalysisError::TooLarge(format!(
+            "growth ids for dims {dims:?} need {} bits (31 available)",
+            2 * lenx + lenz
+        )));
+    }
+    let iterations = params
+        .iterations
+        .unwrap_or_else(|| dims.iter().copied().max().unwrap_or(1));
+    let seed = iterations.max(11);
+    let (value_f, grad_f) = if params.diffusion {
+        (params.falloff, params.falloff)
+    } else {
+        (0.0, 0.0)
+    };
+    let values: Vec<f32> = (0..n).map(|i| vol.texture_value(i) as f32).collect();
+    let mask_bytes: Vec<u8> = match mask {
+        Some(m) => m.data.clone(),
+        None => vec![255; n],
+    };
+    let program = cl.program("analysis/growth.cl", "")?;
+    let e = |what: &'static str| move |err: ocl::Error| cl.call_error(what, err);
+    let value_buf = ocl::Buffer::<f32>::builder()
+        .queue(cl.queue.clone())
+        .len(n)
+        .copy_host_slice(&values)
+        .flags(ocl::flags::MEM_READ_ONLY)
+        .build()
+        .map_err(e("value buffer"))?;
+    let mask_buf = ocl::Buffer::<u8>::builder()
+        .queue(cl.queue.clone())
+        .len(n)
+        .copy_host_slice(&mask_bytes)
+        .flags(ocl::flags::MEM_READ_ONLY)
+        .build()
+        .map_err(e("mask buffer"))?;
+    let label_buf = ocl::Buffer::<u32>::builder()
+        .queue(cl.queue.clone())
+        .len(n)
+        .build()
+        .map_err(e("label buffer"))?;
+    let rcnt = ocl::Buffer::<u32>::builder()
+        .queue(cl.queue.clone())
+        .len(1)
+        .fill_val(0u32)
+        .build()
+        .map_err(e("counter buffer"))?;
+    let gws = [dims[0] as usize, dims[1] as usize, dims[2] as usize];
+    let seed_k = ocl::Kernel::builder()
+        .program(&program)
+        .name("growth_seed")
+        .queue(cl.queue.clone())
+        .global_work_size(gws)
+        .arg(&value_buf)
+        .arg(&mask_buf)
+        .arg(&label_buf)
+        .arg(dims[0])
+        .arg(dims[1])
+        .arg(dims[2])
+        .arg(lenx)
+        .arg(lenz)
+        .build()
+        .map_err(e("kernel growth_seed"))?;
+    let step = ocl::Kernel::builder()
+        .program(&program)
+        .name("growth_step")
+        .queue(cl.queue.clone())
+        .global_work_size(gws)
+        .arg(&value_buf)
+        .arg(&mask_buf)
+        .arg(&label_buf)
+        .arg(dims[0])
+        .arg(dims[1])
+        .arg(dims[2])
+        .arg(&rcnt)
+        .arg(seed)
+        .arg(params.threshold as f32)
+        .arg(value_f as f32)
+        .arg(grad_f as f32)
+        .arg(vol.scalar_scale() as f32)
+        .build()
+        .map_err(e("kernel growth_step"))?;
+    crate::gpu::cl::enqueue_kernel(&seed_k).map_err(e("growth_seed launch"))?;
+    for _ in 0..iterations {
+        crate::gpu::cl::enqueue_kernel(&step).map_err(e("growth_step launch"))?;
+    }
+    let mut ids = vec![0u32; n];
+    label_buf.read(&mut ids).enq().map_err(e("label read"))?;
+    let l = renumber_raster(dims, &ids);
     let mut l = super::components::filter_sizes(l, params.min_size, params.max_size);
     l.labels.spacing = vol.spacing;
     Ok(l)

@@ -403,6 +403,18 @@ fn growth_generator_finds_separated_bright_boxes() {
     )
     .unwrap();
     assert_same(&l, &exact, "growth vs exact");
+    // FluoRender's kernels on the device: above the threshold the stop function is 1, so the
+    // growth converges to the same partition whatever the device's visiting order.
+    {
+        let _cl = CL_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+        match compute::open(None, &disk_assets()).unwrap() {
+            Some(cl) => {
+                let g = growth::generate_opencl(&cl, &vol, None, &params).unwrap();
+                assert_same(&l, &g, "growth on OpenCL");
+            }
+            None => skip_or_fail("no OpenCL device"),
+        }
+    }
     // Below the threshold nothing grows: every voxel keeps its own id, the filter drops all.
     let dim = GrowthParams {
         threshold: 0.95,
