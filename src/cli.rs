@@ -135,7 +135,8 @@ pub struct ComponentsArgs {
     /// Generator.
     #[arg(long, value_enum, default_value_t = ComponentMethod::Exact)]
     pub method: ComponentMethod,
-    /// Implementation of the exact labelling (same labels either way; rust is faster on CPUs).
+    /// Implementation (exact: the same labels either way, rust is faster on CPUs; fluorender:
+    /// FluoRender's kernels on the device, whose visiting order is the device's).
     #[arg(long, value_enum, default_value_t = crate::compute::Backend::Rust)]
     pub backend: crate::compute::Backend,
     /// Growth rounds of the fluorender method (0 = max(nx, ny, nz)).

@@ -82,10 +82,23 @@ pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> 
                 max_size: a.max_size,
                 ..Default::default()
             };
-            (
-                growth::generate(&vol, mask.as_ref(), &params)?,
-                json!("rust"),
-            )
+            if a.backend == Backend::Opencl {
+                let Some(cl) = compute::open(cli.cl_device.as_deref(), assets)? else {
+                    return Err(UsageError(
+                        "--backend opencl: no OpenCL device (install pocl-opencl-icd, or use --backend rust)".into(),
+                    )
+                    .into());
+                };
+                (
+                    growth::generate_opencl(&cl, &vol, mask.as_ref(), &params)?,
+                    json!("opencl"),
+                )
+            } else {
+                (
+                    growth::generate(&vol, mask.as_ref(), &params)?,
+                    json!("rust"),
+                )
+            }
         }
     };
     let label_ms = t1.elapsed().as_secs_f64() * 1e3;

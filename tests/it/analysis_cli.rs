@@ -175,6 +175,27 @@ fn components_with_a_mask_the_opencl_backend_and_the_fluorender_method() {
         &[],
     );
     assert_eq!(json_of(&o)["components"], 2);
+    let o = run(
+        &[
+            "components",
+            s(&input),
+            "--method",
+            "fluorender",
+            "--backend",
+            "opencl",
+            "--min-size",
+            "5",
+            "--csv",
+            s(&csv),
+            "--json",
+        ],
+        &[],
+    );
+    if o.status.success() {
+        assert_eq!(json_of(&o)["components"], 1); // only the 200 cube is above 0.5
+    } else {
+        assert!(text(&o).contains("OpenCL"), "{}", text(&o));
+    }
 }
 
 #[test]
