@@ -103,9 +103,9 @@ pub struct ComponentsArgs {
     /// Channel (0-based).
     #[arg(long, default_value_t = 0, value_name = "C")]
     pub channel: usize,
-    /// Time point (0-based).
-    #[arg(long, default_value_t = 0, value_name = "T")]
-    pub time: usize,
+    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
     /// Only voxels selected in this mask (.msk NRRD or an 8-bit TIFF of the same dims).
     #[arg(long, value_name = "M")]
     pub mask: Option<PathBuf>,
@@ -162,9 +162,9 @@ pub struct MeasureArgs {
     /// Channel (0-based).
     #[arg(long, default_value_t = 0, value_name = "C")]
     pub channel: usize,
-    /// Time point (0-based).
-    #[arg(long, default_value_t = 0, value_name = "T")]
-    pub time: usize,
+    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
     /// Write the intensity profile of every ruler as CSV (and a chart beside it, .svg).
     #[arg(long, value_name = "OUT.csv")]
     pub profile: Option<PathBuf>,

@@ -21,7 +21,7 @@ use std::time::Instant;
 
 pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let vol = io::read_volume(&a.input, Some(a.channel), Some(a.time))?;
+    let vol = io::read_volume(&a.input, Some(a.channel), a.time)?;
     let mask = a.mask.as_deref().map(io::read_mask).transpose()?;
     if let Some(m) = &mask {
         if m.dims != vol.dims {
@@ -152,7 +152,7 @@ pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> 
 }
 
 pub(super) fn measure_run(a: &MeasureArgs) -> anyhow::Result<()> {
-    let vol = io::read_volume(&a.input, Some(a.channel), Some(a.time))?;
+    let vol = io::read_volume(&a.input, Some(a.channel), a.time)?;
     let set = RulerSet::read(&a.rulers)?;
     let measured: Vec<_> = set
         .rulers
