@@ -199,6 +199,9 @@ pub fn protractor_deg(p0: [f64; 3], p1: [f64; 3], p2: [f64; 3]) -> f64 {
 /// in the channel's units (normalized × `max_value`).
 pub fn sample_trilinear(vol: &Volume, p: [f64; 3]) -> f64 {
     let d = vol.dims;
+    if vol.voxel_count() == 0 || vol.voxels.len() != vol.voxel_count() {
+        return 0.0;
+    }
     let mut i0 = [0usize; 3];
     let mut i1 = [0usize; 3];
     let mut f = [0.0f64; 3];
