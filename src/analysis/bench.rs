@@ -271,9 +271,18 @@ pub fn run(opts: &BenchOptions, cl: Option<&ComputeContext>) -> Value {
             _ => Value::Null,
         }
     };
+    // Shared machines make wall times move; record how busy this one was.
+    let load_average: Option<Vec<f64>> = std::fs::read_to_string("/proc/loadavg").ok().map(|t| {
+        t.split_whitespace()
+            .take(3)
+            .filter_map(|v| v.parse().ok())
+            .collect()
+    });
     json!({
         "suite": "components",
         "schema": 1,
+        "cpus": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        "load_average": load_average,
         "dims": opts.dims,
         "connectivity": 26,
         "mask": { "kind": "balls r 2..10", "seed": opts.seed, "foreground_fraction": fg,
