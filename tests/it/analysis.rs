@@ -748,3 +748,38 @@ fn growth_generator_respects_the_mask() {
     assert_eq!(l.sizes, [8 * 8 * 4, 7 * 8 * 4]);
     assert!(growth::generate(&vol, Some(&Mask::empty([2, 2, 2])), &params).is_err());
 }
+
+#[test]
+fn degenerate_shapes_and_fills() {
+    let _cl = CL_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let cl = compute::open(None, &disk_assets()).unwrap();
+    for dims in [
+        [1, 1, 1],
+        [1, 1, 9],
+        [9, 1, 1],
+        [1, 9, 1],
+        [5, 4, 3],
+        [70, 2, 2],
+    ] {
+        let n = (dims[0] * dims[1] * dims[2]) as usize;
+        let patterns: Vec<Vec<u8>> = vec![
+            vec![0; n],
+            vec![1; n],
+            (0..n).map(|i| (i % 2) as u8).collect(),
+            (0..n).map(|i| u8::from(i % 3 != 1)).collect(),
+        ];
+        for p in &patterns {
+            for conn in CONNS {
+                let what = format!("{dims:?} at {}", conn.neighbours());
+                let a = label_rust(p, dims, conn).unwrap();
+                assert_same(&a, &label_reference(p, dims, conn).unwrap(), &what);
+                if let Some(cl) = &cl {
+                    assert_same(&a, &label_opencl(cl, p, dims, conn).unwrap(), &what);
+                }
+            }
+        }
+    }
+    assert!(label_rust(&[1, 0], [3, 1, 1], Connectivity::Six).is_err());
+    let empty = label_rust(&[], [0, 4, 4], Connectivity::Six).unwrap();
+    assert_eq!(empty.count(), 0);
+}
