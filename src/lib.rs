@@ -16,11 +16,13 @@
 //! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge; filters (user `kernel_main` kernels, built-ins in OpenCL and Rust) | CL |
 //! | [`render`] | renderers over `gpu` | GL |
 //! | [`segment`] | brush strokes → 3-D mask (init, occlusion, diffusion), undo, extract | CL |
+//! | [`analysis`] | connected components, statistics, rulers, channel arithmetic, colocalisation | CL (optional) |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |
 //!
 //! Dependencies point one way: model modules never import `gpu` or `compute`.
 
+pub mod analysis;
 pub mod assets;
 pub mod batch;
 pub mod bench;

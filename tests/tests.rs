@@ -9,6 +9,10 @@
 #[path = "it/support.rs"]
 mod support;
 
+#[path = "it/analysis.rs"]
+mod analysis;
+#[path = "it/analysis_cli.rs"]
+mod analysis_cli;
 #[path = "it/bench.rs"]
 mod bench;
 #[path = "it/bridge.rs"]

@@ -2,6 +2,7 @@
 //!
 //! One file per command group; `run` only dispatches.
 
+mod analysis_cmd;
 mod convert_cmd;
 mod doctor_cmd;
 mod filter_cmd;
@@ -59,5 +60,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Convert(a) => convert_cmd::run(a),
         Command::Segment(a) => segment_cmd::run(&cli, a, &assets),
         Command::Filter(a) => filter_cmd::run(&cli, a, &assets),
+        Command::Components(a) => analysis_cmd::components_run(&cli, a, &assets),
+        Command::Measure(a) => analysis_cmd::measure_run(a),
+        Command::Calc(a) => analysis_cmd::calc_run(a),
+        Command::Colocalize(a) => analysis_cmd::colocalize_run(a),
     }
 }
