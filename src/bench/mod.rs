@@ -21,6 +21,8 @@ pub enum Suite {
     Filters,
     /// The brush: Dice against ms over iterations and thresholds, stroke speed per backend.
     Brush,
+    /// 26-connected labelling against connected-components-3d and scipy.ndimage.label.
+    Components,
     /// Every suite.
     All,
 }
@@ -120,6 +122,11 @@ pub fn run(
     if matches!(suite, Suite::Filters | Suite::All) {
         let (v, html) = filters_suite(quick, out, assets, &python)?;
         suites.insert("filters".into(), v);
+        report.push(html);
+    }
+    if matches!(suite, Suite::Components | Suite::All) {
+        let (v, html) = components_suite(quick, out, assets, &python)?;
+        suites.insert("components".into(), v);
         report.push(html);
     }
     if matches!(suite, Suite::Brush | Suite::All) {
@@ -280,6 +287,69 @@ fn filters_suite(
          <p><img src=filters.svg></p>",
         opts.dims,
         cl.as_ref().map(|c| c.device_name().to_string()).unwrap_or_else(|| "no OpenCL device".into())
+    );
+    Ok((v, html))
+}
+
+fn components_suite(
+    quick: bool,
+    out: &Path,
+    assets: &Assets,
+    python: &Path,
+) -> anyhow::Result<(Value, String)> {
+    let cl = crate::compute::open(None, assets)?;
+    let opts = crate::analysis::bench::BenchOptions {
+        dims: if quick {
+            [128, 128, 64]
+        } else {
+            [512, 512, 256]
+        },
+        reps: if quick { 1 } else { 3 },
+        python: Some(python.to_path_buf()),
+        opencl: cl.is_some(),
+        ..Default::default()
+    };
+    let v = crate::analysis::bench::run(&opts, cl.as_ref());
+    let ms = |x: &Value| x["ms_best"].as_f64().or_else(|| x["ms"].as_f64());
+    let mut rows = Vec::new();
+    let mut pts = Vec::new();
+    let entries = [
+        ("fluorender (Rust)", &v["rust"]),
+        ("fluorender (Rust, 1 thread)", &v["rust_1_thread"]),
+        ("fluorender (OpenCL)", &v["opencl"]),
+        ("cc3d", &v["peers"]["cc3d"]),
+        ("scipy.ndimage.label", &v["peers"]["scipy"]),
+    ];
+    for (i, (name, e)) in entries.iter().enumerate() {
+        let t = ms(e);
+        if let Some(t) = t {
+            pts.push(((i + 1) as f64, t));
+        }
+        rows.push(vec![
+            name.to_string(),
+            t.map(|t| format!("{t:.0}"))
+                .unwrap_or_else(|| "missing".into()),
+            e["count"].to_string(),
+        ]);
+    }
+    crate::chart::line_chart(
+        &out.join("components.svg"),
+        "26-connected labelling ms (1 Rust, 2 Rust 1 thread, 3 OpenCL, 4 cc3d, 5 scipy)",
+        ("tool", crate::chart::Scale::Linear),
+        ("ms", crate::chart::Scale::Log),
+        &[crate::chart::Series {
+            name: format!("{:?} blob mask", opts.dims),
+            points: pts,
+        }],
+    )?;
+    let html = format!(
+        "<h2>Connected components</h2><p>{:?} mask of random balls, 26-connected; labels compared by \
+         checksum (same labels: cc3d {}, scipy {}, OpenCL {}).</p>{}<p><img src=components.svg></p>",
+        opts.dims,
+        v["agreement"]["cc3d_same_labels"],
+        v["agreement"]["scipy_same_labels"],
+        v["agreement"]["opencl_same_labels"],
+        html_table(&["tool", "ms", "components"], &rows)
     );
     Ok((v, html))
 }
