@@ -71,10 +71,308 @@ pub enum Command {
     Doctor(DoctorArgs),
     /// Render to an image file.
     Render(RenderArgs),
+    /// Run benchmarks and write results.json, SVG charts and index.html.
+    Bench(BenchArgs),
     /// Describe volume files: format, dims, channels, time points, sample type, spacing, value range.
     Info(InfoArgs),
     /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
     Convert(ConvertArgs),
+    /// Filter one channel with an OpenCL kernel in FluoRender's kernel_main form (--kernel) or
+    /// a built-in filter (--builtin) and write the result.
+    Filter(FilterArgs),
+    /// Brush segmentation: apply a script of strokes drawn on a view, write the 3-D mask.
+    Segment(SegmentArgs),
+    /// Label connected components of a channel and write their statistics table (and labels).
+    Components(ComponentsArgs),
+    /// Measure rulers (line, polyline, protractor, locator) on a channel; intensity profiles.
+    Measure(MeasureArgs),
+    /// Channel arithmetic: add, sub, div, and (intersect), mask, delete, fill (holes).
+    Calc(CalcArgs),
+    /// Colocalisation matrix of two or more channels (methods 0 dot product, 1 min, 2 threshold).
+    Colocalize(ColocalizeArgs),
+}
+
+/// `segment` options.
+///
+/// The strokes are in pixels of the image `render` would draw with the same `--size` and view
+/// flags (same camera). The script format is in README ("segment"). Prints a JSON summary.
+#[derive(Debug, Args)]
+pub struct SegmentArgs {
+    /// Volume files; their channels are listed in order (see `--channel`).
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Use the embedded demo atlas with N channels instead of files (default 8).
+    #[arg(long, num_args = 0..=1, default_missing_value = "8", value_name = "N")]
+    pub demo: Option<usize>,
+    /// The stroke script (JSON).
+    #[arg(long, value_name = "FILE.json")]
+    pub strokes: PathBuf,
+    /// The mask to write (.msk / .nrrd: 8-bit NRRD; .tif: 8-bit TIFF).
+    #[arg(short, long, value_name = "MASK")]
+    pub output: PathBuf,
+    /// Start from this mask instead of an empty one.
+    #[arg(long, value_name = "MASK")]
+    pub mask: Option<PathBuf>,
+    /// Also write the selection as a volume (data × mask), e.g. OUT.tif.
+    #[arg(long, value_name = "OUT")]
+    pub extract: Option<PathBuf>,
+    /// Also write the rest (data × (1 − mask)).
+    #[arg(long, value_name = "OUT")]
+    pub delete: Option<PathBuf>,
+    /// The channel to segment (index over all inputs' channels, 0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel: usize,
+    /// Time point of the inputs (0-based, as `render`).
+    #[arg(long, default_value_t = 0, value_name = "T")]
+    pub time: usize,
+    /// Compute backend; default the fastest measured on CPUs (rust), see README.
+    #[arg(long, value_enum, value_name = "opencl|rust")]
+    pub backend: Option<crate::compute::Backend>,
+    /// View size (as `render`).
+    #[arg(long, default_value = "512x512", value_parser = parse_size, value_name = "WxH")]
+    pub size: (u32, u32),
+    /// Object rotation in degrees (as `render`).
+    #[arg(long, default_value = "0,0,0", value_parser = parse_vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub rotate: [f64; 3],
+    /// Zoom factor (as `render`).
+    #[arg(long, default_value_t = 1.0, value_name = "F")]
+    pub zoom: f64,
+    /// Perspective projection (as `render`).
+    #[arg(long)]
+    pub persp: bool,
+    /// 3-D gamma of every channel (as `render`; the brush sees the display's transfer function).
+    #[arg(long, value_name = "G")]
+    pub gamma: Option<f64>,
+}
+
+/// `filter` options.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["kernel", "builtin"])))]
+pub struct FilterArgs {
+    /// OpenCL C file in FluoRender's form: `__kernel void kernel_main(read_only image3d_t data,
+    /// __global DWL* result, unsigned int x, unsigned int y, unsigned int z)` (README "Filters").
+    #[arg(long, value_name = "FILE.cl")]
+    pub kernel: Option<PathBuf>,
+    /// A built-in filter (FluoRender's shipped kernels).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub builtin: Option<crate::compute::filter::BuiltinFilter>,
+    /// The volume file to read.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// The volume file to write (.tif/.tiff or .nrrd/.nhdr).
+    #[arg(short, long, value_name = "OUT.tif")]
+    pub output: PathBuf,
+    /// Channel of INPUT (0-based; default 0).
+    #[arg(long, value_name = "C")]
+    pub channel: Option<usize>,
+    /// Time point of INPUT (0-based; default 0).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Run N times; passes after the first run in place on the result.
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+    /// Replace the channel (keep its name) instead of making `<name>_CL`; a channel whose name
+    /// contains `_CL` is always filtered in place, as in FluoRender.
+    #[arg(long)]
+    pub in_place: bool,
+    /// opencl or rust; default: OpenCL for --kernel, the measured default for --builtin.
+    #[arg(long, value_enum, value_name = "BACKEND")]
+    pub backend: Option<crate::compute::Backend>,
+    /// Brick size in voxels per side (OpenCL runs brick by brick).
+    #[arg(long, default_value_t = crate::compute::filter::DEFAULT_BRICK_SIZE, value_name = "N", value_parser = clap::value_parser!(u32).range(2..))]
+    pub brick_size: u32,
+    /// How far (voxels) a --kernel reads around the voxel it writes; bricks get this much
+    /// neighbourhood so results have no seams (default 8).
+    #[arg(long, value_name = "N")]
+    pub halo: Option<u32>,
+    /// Print what was done as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Which component generator `components` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ComponentMethod {
+    /// Exact connected-component labelling (default).
+    Exact,
+    /// FluoRender's growth-based generator (shuffled ids, stochastic max-label growth).
+    Fluorender,
+}
+
+/// `components` options.
+#[derive(Debug, Args)]
+pub struct ComponentsArgs {
+    /// The volume file.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// Channel (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel: usize,
+    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Only voxels selected in this mask (.msk NRRD or an 8-bit TIFF of the same dims).
+    #[arg(long, value_name = "M")]
+    pub mask: Option<PathBuf>,
+    /// Foreground: voxels strictly above this, in the channel's own units (0–255, 0–65535, or
+    /// float); with --normalized, in 0–1 of the channel's max value. Default 0 (exact) or 0.5
+    /// normalized (fluorender method).
+    #[arg(long, value_name = "T")]
+    pub threshold: Option<f64>,
+    /// Read --threshold as a normalized intensity (1.0 = the channel's max value).
+    #[arg(long)]
+    pub normalized: bool,
+    /// Neighbourhood: 6 (faces), 18 (+ edges) or 26 (+ corners).
+    #[arg(long, default_value_t = 26, value_parser = parse_connectivity, value_name = "6|18|26")]
+    pub connectivity: u32,
+    /// Drop components with fewer voxels.
+    #[arg(long, value_name = "N")]
+    pub min_size: Option<u64>,
+    /// Drop components with more voxels.
+    #[arg(long, value_name = "N")]
+    pub max_size: Option<u64>,
+    /// The statistics table: comma-separated for .csv, tab-separated (FluoRender's) otherwise.
+    #[arg(long, value_name = "OUT.csv")]
+    pub csv: PathBuf,
+    /// Also write the label volume (.lbl NRRD uint32, or .tif).
+    #[arg(long, value_name = "OUT.lbl|OUT.tif")]
+    pub labels: Option<PathBuf>,
+    /// Generator.
+    #[arg(long, value_enum, default_value_t = ComponentMethod::Exact)]
+    pub method: ComponentMethod,
+    /// Implementation (exact: the same labels either way, rust is faster on CPUs; fluorender:
+    /// FluoRender's kernels on the device, whose visiting order is the device's).
+    #[arg(long, value_enum, default_value_t = crate::compute::Backend::Rust)]
+    pub backend: crate::compute::Backend,
+    /// Growth rounds of the fluorender method (0 = max(nx, ny, nz)).
+    #[arg(long, default_value_t = 30, value_name = "N")]
+    pub iterations: u32,
+    /// Probe point for the Dist column, physical units.
+    #[arg(long, value_parser = parse_point, value_name = "X,Y,Z")]
+    pub probe: Option<[f64; 3]>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `measure` options.
+#[derive(Debug, Args)]
+pub struct MeasureArgs {
+    /// The volume file.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// Rulers JSON (see README "Rulers file").
+    #[arg(long, value_name = "FILE.json")]
+    pub rulers: PathBuf,
+    /// Channel (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel: usize,
+    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Write the intensity profile of every ruler as CSV (and a chart beside it, .svg).
+    #[arg(long, value_name = "OUT.csv")]
+    pub profile: Option<PathBuf>,
+    /// Where to draw the profile chart (default: the --profile path with .svg).
+    #[arg(long, value_name = "OUT.svg")]
+    pub chart: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `calc` operations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CalcOpArg {
+    /// clamp(A + B), `A_ADD_B`.
+    Add,
+    /// clamp(A − B), `A_SUB_B`.
+    Sub,
+    /// clamp(A / B) where both > 1e−5, `A_DIV_B`.
+    Div,
+    /// min(A, B), `A_AND_B`.
+    And,
+    /// A × mask B (a .msk, or a channel whose non-zero voxels are the mask), `A_EXTRACTED`.
+    Mask,
+    /// A × (1 − mask B), `A_DELETED`.
+    Delete,
+    /// Fill holes of A above --threshold, `A_FILLED` (no B).
+    Fill,
+}
+
+/// `calc` options.
+#[derive(Debug, Args)]
+pub struct CalcArgs {
+    /// Operation.
+    #[arg(value_enum, value_name = "OP")]
+    pub op: CalcOpArg,
+    /// First operand (volume file).
+    #[arg(value_name = "A")]
+    pub a: PathBuf,
+    /// Second operand (volume file; a mask for mask/delete); not used by fill.
+    #[arg(value_name = "B")]
+    pub b: Option<PathBuf>,
+    /// Output volume (.tif/.nrrd); an existing directory gets `<result name>.tif`.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+    /// Channel of A (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel_a: usize,
+    /// Channel of B (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel_b: usize,
+    /// Normalized threshold of fill (FluoRender's 0–1).
+    #[arg(long, default_value_t = 0.5, value_name = "T")]
+    pub threshold: f64,
+}
+
+/// `colocalize` options.
+#[derive(Debug, Args)]
+pub struct ColocalizeArgs {
+    /// Channels, as FILE or FILE:C (0-based channel); two or more.
+    #[arg(required = true, num_args = 2.., value_name = "FILE[:C]")]
+    pub inputs: Vec<String>,
+    /// 0 dot product, 1 min value, 2 threshold.
+    #[arg(long, default_value_t = 0, value_name = "0|1|2")]
+    pub method: u32,
+    /// Count voxels instead of summing intensities.
+    #[arg(long)]
+    pub count: bool,
+    /// Per-channel normalized range LOW,HIGH for method 2 (repeat once per channel).
+    #[arg(long, value_name = "LOW,HIGH")]
+    pub range: Vec<String>,
+    /// Entries as a percentage of the row's diagonal.
+    #[arg(long)]
+    pub ratio: bool,
+    /// Only voxels selected in every channel's mask: one .msk per channel, in order.
+    #[arg(long, value_name = "M.msk")]
+    pub mask: Vec<PathBuf>,
+    /// Print JSON instead of a tab-separated matrix.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses a connectivity: 6, 18 or 26.
+pub fn parse_connectivity(s: &str) -> Result<u32, String> {
+    match s.trim() {
+        "6" => Ok(6),
+        "18" => Ok(18),
+        "26" => Ok(26),
+        _ => Err(format!("{s:?}: use 6, 18 or 26")),
+    }
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_point(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{s:?} is not X,Y,Z"))?;
+    match v.as_slice() {
+        [x, y, z] => Ok([*x, *y, *z]),
+        _ => Err(format!("{s:?} is not X,Y,Z")),
+    }
 }
 
 /// `info` options.
@@ -122,6 +420,25 @@ pub enum Compress {
     Deflate,
 }
 
+/// `bench` options.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Which suite.
+    #[arg(long, value_enum, default_value_t = crate::bench::Suite::All)]
+    pub suite: crate::bench::Suite,
+    /// Small sizes: finishes in under two minutes on 2 cores.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Python with the peer tools (see `benches/peers/setup`); default
+    /// `benches/peers/.venv/bin/python` when it exists, else `python3`. Peers that are missing
+    /// are reported as missing.
+    #[arg(long, env = "FLUORENDER_PYTHON", value_name = "PATH")]
+    pub python: Option<PathBuf>,
+}
+
 /// `doctor` options.
 #[derive(Debug, Args)]
 pub struct DoctorArgs {
@@ -138,28 +455,156 @@ pub struct DoctorArgs {
 }
 
 /// `render` options.
+///
+/// The view: `--rotate X,Y,Z` turns the data by degrees about the volume centre in FluoRender's
+/// order (about X, then the rotated Y, then the twice-rotated Z); `--rotate 0,0,0` looks down the
+/// volume's −Z axis with X to the right and Y up, in orthographic projection. `--json` prints the
+/// 4×4 matrix that takes voxel coordinates (x, y, z, 1) of each channel to pixel coordinates of
+/// the image (divide by the 4th component; origin top-left, y down).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Render the embedded demo atlas (96 procedural clonal units in a 256×256×128 brain).
-    #[arg(long, required = true)]
-    pub demo: bool,
-    /// Number of demo channels to draw (1..=1024).
-    #[arg(long, default_value_t = crate::volume::demo::DEFAULT_CHANNELS, value_name = "N")]
-    pub channels: usize,
+    /// Volume files to render (every channel of each; TIFF, OME-TIFF, ImageJ, NRRD, `_T` sequences).
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Time point of the inputs (0-based).
+    #[arg(long, default_value_t = 0, value_name = "T")]
+    pub time: usize,
+    /// Also write the RGBA32F output buffer (before the view's adjustment, top row first) as a
+    /// 4-channel float TIFF, for quantitative checks.
+    #[arg(long, value_name = "OUT.tif")]
+    pub float: Option<PathBuf>,
+    /// Render the embedded demo atlas (procedural clonal units in a 256×256×128 brain); the
+    /// optional value is the number of channels (default 96).
+    #[arg(long, num_args = 0..=1, default_missing_value = "96", value_name = "N")]
+    pub demo: Option<usize>,
     /// Output PNG.
-    #[arg(
-        short,
-        long,
-        default_value = "fluorender-demo.png",
-        value_name = "OUT.png"
-    )]
+    #[arg(short, long, default_value = "fluorender.png", value_name = "OUT.png")]
     pub output: PathBuf,
     /// Image size.
     #[arg(long, default_value = "512x512", value_parser = parse_size, value_name = "WxH")]
     pub size: (u32, u32),
+    /// Object rotation in degrees.
+    #[arg(long, default_value = "0,0,0", value_parser = parse_vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub rotate: [f64; 3],
+    /// Zoom factor (FluoRender's scale).
+    #[arg(long, default_value_t = 1.0, value_name = "F")]
+    pub zoom: f64,
+    /// Perspective instead of orthographic projection.
+    #[arg(long)]
+    pub persp: bool,
+    /// How channels combine.
+    #[arg(long, value_enum, default_value_t = crate::scene::MixMode::Composite)]
+    pub mix: crate::scene::MixMode,
+    /// Volume rendering (dvr) or maximum intensity projection (mip) for every channel.
+    #[arg(long, value_enum, value_name = "dvr|mip")]
+    pub mode: Option<crate::scene::RenderMode>,
+    /// 3-D gamma of every channel (FluoRender `3dgamma`; default 0.7).
+    #[arg(long, value_name = "G")]
+    pub gamma: Option<f64>,
+    /// Channel alpha (default 0.705882).
+    #[arg(long, value_name = "A")]
+    pub alpha: Option<f64>,
+    /// Colour every channel with a colormap: rainbow, primary-secondary, hot, cool, diverging,
+    /// monochrome, high-key, low-key, transparency (by intensity).
+    #[arg(long, value_parser = parse_colormap, value_name = "NAME")]
+    pub colormap: Option<u32>,
+    /// Screen-space shadows on every channel (FluoRender's shadow; intensity 0.5 unless given).
+    #[arg(long, num_args = 0..=1, default_missing_value = "0.5", value_name = "INTENSITY")]
+    pub shadow: Option<f64>,
+    /// Shading on every channel (FluoRender 2.34's lighting).
+    #[arg(long)]
+    pub shading: bool,
+    /// Sample rate of every channel (default 2; slices per voxel diagonal, before FluoRender's
+    /// data-size multipliers).
+    #[arg(long, value_name = "R")]
+    pub sample_rate: Option<f64>,
+    /// Channels to show, e.g. `0,3,10-20` (default all).
+    #[arg(long, value_parser = parse_list, value_name = "LIST")]
+    pub channels: Option<IndexList>,
+    /// Largest brick edge in voxels (FluoRender `force_brick_size`).
+    #[arg(long, default_value_t = 256, value_name = "N")]
+    pub brick_size: u32,
+    /// Draw progressively in frames of this many milliseconds (FluoRender's `up_time`) until
+    /// done, and report the first frame; without it the frame is drawn in one go.
+    #[arg(long, value_name = "MS")]
+    pub budget_ms: Option<f64>,
     /// Print what was done as JSON instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Parses `x,y,z`.
+pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{p:?} is not a number"))
+        })
+        .collect::<Result<_, _>>()?;
+    match v.as_slice() {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!("{s:?} is not X,Y,Z, e.g. 30,-45,0")),
+    }
+}
+
+/// Sorted unique indices, e.g. from `0,3,10-20`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IndexList(pub Vec<usize>);
+
+/// Parses `0,3,10-20` into sorted unique indices.
+pub fn parse_list(s: &str) -> Result<IndexList, String> {
+    let mut out = std::collections::BTreeSet::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let bad = || format!("{part:?} is not an index or a range like 3-7");
+        match part.split_once('-') {
+            Some((a, b)) => {
+                let (a, b): (usize, usize) = (
+                    a.trim().parse().map_err(|_| bad())?,
+                    b.trim().parse().map_err(|_| bad())?,
+                );
+                if a > b || b - a > 100_000 {
+                    return Err(bad());
+                }
+                out.extend(a..=b);
+            }
+            None => {
+                out.insert(part.parse().map_err(|_| bad())?);
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err("empty channel list".into());
+    }
+    Ok(IndexList(out.into_iter().collect()))
+}
+
+/// FluoRender 2.34 colormap names → ids (§2.6).
+pub const COLORMAPS: [&str; 9] = [
+    "rainbow",
+    "primary-secondary",
+    "hot",
+    "cool",
+    "diverging",
+    "monochrome",
+    "high-key",
+    "low-key",
+    "transparency",
+];
+
+/// Parses a colormap name (or its id).
+pub fn parse_colormap(s: &str) -> Result<u32, String> {
+    if let Ok(n) = s.parse::<u32>() {
+        if n <= 8 {
+            return Ok(n);
+        }
+    }
+    COLORMAPS
+        .iter()
+        .position(|c| c.eq_ignore_ascii_case(s))
+        .map(|i| i as u32)
+        .ok_or_else(|| format!("unknown colormap {s:?}; one of {}", COLORMAPS.join(", ")))
 }
 
 /// Parses `WxH` (each 1..=16384).
@@ -193,6 +638,17 @@ mod tests {
         assert!(parse_size("0x5").is_err());
         assert!(parse_size("12").is_err());
         assert!(parse_size("axb").is_err());
+    }
+
+    #[test]
+    fn lists_vectors_colormaps() {
+        assert_eq!(parse_list("3,0-2, 7").unwrap().0, vec![0, 1, 2, 3, 7]);
+        assert!(parse_list("4-2").is_err());
+        assert_eq!(parse_vec3("30,-45,0").unwrap(), [30.0, -45.0, 0.0]);
+        assert!(parse_vec3("1,2").is_err());
+        assert_eq!(parse_colormap("hot").unwrap(), 2);
+        assert_eq!(parse_colormap("8").unwrap(), 8);
+        assert!(parse_colormap("jet").is_err());
     }
 
     #[test]

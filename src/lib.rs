@@ -8,23 +8,31 @@
 //!
 //! | module | role | knows GL/CL? |
 //! |---|---|---|
-//! | [`volume`] | channels, voxels, boxes, the demo atlas | no |
+//! | [`volume`] | channels, voxels, boxes, bricks, the demo atlas | no |
+//! | [`scene`] | channels with render settings, groups, camera, view | no |
 //! | [`io`] | TIFF / NRRD / `.msk` / `.lbl` readers and writers, lazy datasets | no |
 //! | [`assets`] | shader/kernel sources, embedded or from disk | no |
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
-//! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
+//! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge; filters (user `kernel_main` kernels, built-ins in OpenCL and Rust) | CL |
 //! | [`render`] | renderers over `gpu` | GL |
+//! | [`segment`] | brush strokes → 3-D mask (init, occlusion, diffusion), undo, extract | CL |
+//! | [`analysis`] | connected components, statistics, rulers, channel arithmetic, colocalisation | CL (optional) |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |
 //!
 //! Dependencies point one way: model modules never import `gpu` or `compute`.
 
+pub mod analysis;
 pub mod assets;
 pub mod batch;
+pub mod bench;
+pub mod chart;
 pub mod cli;
 pub mod compute;
 pub mod doctor;
 pub mod gpu;
 pub mod io;
 pub mod render;
+pub mod scene;
+pub mod segment;
 pub mod volume;

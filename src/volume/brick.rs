@@ -1,123 +1,101 @@
-//! Brick decomposition as FluoRender's `Texture::build_bricks` does it (`Texture.cpp:465`).
-//!
-//! A volume larger than the texture limit is cut into bricks of at most `brick_size` voxels per
-//! axis (`bsize = min(pow2(size), brick_size)`), `ceil((size − 1) / (bsize − 1))` bricks per
-//! axis, adjacent bricks **overlapping by one voxel** so that they meet at voxel centres.
-//! Each brick carries three boxes in volume unit coordinates (`[0,1]³` is the whole volume):
-//!
-//! * `tbox` — the texture coordinates inside the brick's own texture that are drawn:
-//!   `t0 = 0.5 / n` (0 on the first brick of an axis), `t1 = 1 − 0.5 / n` (1 on the last);
-//! * `bbox` — the geometry drawn: `b0 = (i + 0.5) / size` (0 on the first),
-//!   `b1 = min((i + bsize − 0.5) / size, 1)` (1 on the last);
-//! * `dbox` — the full extent of the brick's texture: `i / size .. (i + n) / size`.
-//!
-//! Bricks are listed x fastest, then y, then z (FluoRender's loop order). Textures are
-//! non-power-of-two (as on every GL 3.3 device), so a brick's texture is exactly its voxels.
+//! FluoRender's brick decomposition (§2.1, `Texture::build_bricks`): per axis
+//! `bsize = min(pow2(size), brick_size)`, `ceil((size−1)/(bsize−1))` bricks that overlap by
+//! one voxel, so adjacent bricks meet at voxel centres.
 
-use serde::Serialize;
+use super::VoxelBox;
 
-/// An axis-aligned box in volume unit coordinates (`[0,1]³` = the whole volume).
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
+/// An axis-aligned box in unit volume coordinates ([0,1]³ = the whole volume).
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize)]
 pub struct UnitBox {
-    /// Lower corner (x, y, z).
+    /// Minimum corner.
     pub min: [f64; 3],
-    /// Upper corner (x, y, z).
+    /// Maximum corner.
     pub max: [f64; 3],
 }
 
-/// One brick of a volume.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+/// One brick.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Brick {
-    /// Index in the list (x fastest, then y, then z).
+    /// Index in x-fastest order.
     pub index: usize,
-    /// First voxel of the brick's data, overlap included (x, y, z).
-    pub offset: [u32; 3],
-    /// Voxels in the brick's data, overlap included (x, y, z).
-    pub size: [u32; 3],
-    /// Texture coordinates inside the brick texture that are drawn (FluoRender's `tbox`).
-    pub tbox: UnitBox,
-    /// Geometry drawn, in volume unit coordinates (FluoRender's `bbox`).
+    /// Voxels of the volume the brick's texture holds (including the one-voxel overlap).
+    pub voxels: VoxelBox,
+    /// Geometry box (`bbox`): what the brick draws, in unit coordinates; starts at the centre
+    /// of its first voxel (0 on the first brick) and ends at the centre of its last (1 on the last).
     pub bbox: UnitBox,
-    /// Full extent of the brick texture, in volume unit coordinates (FluoRender's `dbox`).
+    /// Texture coordinates of `bbox` inside the brick's texture (`tbox`).
+    pub tbox: UnitBox,
+    /// The whole texture's extent in unit coordinates (`dbox`).
     pub dbox: UnitBox,
 }
 
-impl Brick {
-    /// The brick's voxels as a box of the volume.
-    pub fn voxel_box(&self) -> crate::volume::VoxelBox {
-        crate::volume::VoxelBox::new(self.offset, self.size)
-    }
+/// Smallest power of two ≥ `n` (n ≥ 1).
+pub fn pow2(n: u32) -> u32 {
+    n.max(1).next_power_of_two()
 }
 
-/// The smallest power of two ≥ `v` (FluoRender's `Pow2`).
-pub fn pow2(v: u32) -> u32 {
-    v.max(1).checked_next_power_of_two().unwrap_or(1 << 31)
+/// Per-axis brick texture size: `min(pow2(size), brick_size)`.
+pub fn brick_dims(dims: [u32; 3], brick_size: u32) -> [u32; 3] {
+    dims.map(|d| pow2(d).min(brick_size.max(2)))
 }
 
-/// Brick size used per axis: `min(pow2(size), brick_size)`, at least 2 (a brick of one voxel
-/// cannot overlap its neighbour).
-pub fn axis_brick_size(size: u32, brick_size: u32) -> u32 {
-    pow2(size).min(brick_size.max(2))
-}
-
-/// Start voxels of the bricks along one axis (each brick after the first starts one voxel
-/// before the previous one ended).
-fn axis_starts(size: u32, bsize: u32) -> Vec<u32> {
-    let mut starts = vec![0];
-    if size <= 1 {
-        return starts;
-    }
-    let step = bsize - 1;
-    let mut s = step;
-    while s < size - 1 {
-        starts.push(s);
-        s += step;
-    }
-    starts
-}
-
-/// Splits a volume of `dims` voxels into bricks of at most `brick_size` voxels per axis.
+/// Splits a volume of `dims` voxels into bricks of at most `brick_size` per axis.
 pub fn bricks(dims: [u32; 3], brick_size: u32) -> Vec<Brick> {
-    if dims.contains(&0) {
-        return Vec::new();
-    }
-    let bsize: [u32; 3] = std::array::from_fn(|a| axis_brick_size(dims[a], brick_size));
-    let starts: [Vec<u32>; 3] = std::array::from_fn(|a| axis_starts(dims[a], bsize[a]));
-    let mut out = Vec::with_capacity(starts.iter().map(Vec::len).product());
-    for &k in &starts[2] {
-        for &j in &starts[1] {
-            for &i in &starts[0] {
-                let ijk = [i, j, k];
-                let mut b = Brick {
-                    index: out.len(),
-                    offset: ijk,
-                    size: [0; 3],
-                    tbox: UnitBox::default(),
-                    bbox: UnitBox::default(),
-                    dbox: UnitBox::default(),
-                };
+    let bsize = brick_dims(dims, brick_size);
+    // Start voxel and length of each brick along one axis.
+    let spans = |a: usize| -> Vec<(u32, u32)> {
+        let (n, b) = (dims[a].max(1), bsize[a]);
+        if n <= b {
+            return vec![(0, n)];
+        }
+        let count = (n - 1).div_ceil(b - 1);
+        (0..count)
+            .map(|i| {
+                let start = i * (b - 1);
+                (start, (start + b).min(n) - start)
+            })
+            .collect()
+    };
+    let (sx, sy, sz) = (spans(0), spans(1), spans(2));
+    let mut out = Vec::with_capacity(sx.len() * sy.len() * sz.len());
+    for &(z0, nz) in &sz {
+        for &(y0, ny) in &sy {
+            for &(x0, nx) in &sx {
+                let start = [x0, y0, z0];
+                let len = [nx, ny, nz];
+                let mut bbox = UnitBox::default();
+                let mut tbox = UnitBox::default();
+                let mut dbox = UnitBox::default();
                 for a in 0..3 {
-                    let (s, bs, o) = (dims[a] as f64, bsize[a], ijk[a]);
-                    let n = bs.min(dims[a] - o);
-                    b.size[a] = n;
-                    let nf = n as f64;
-                    let last = n < bs || dims[a] - o == bs;
-                    b.tbox.min[a] = if o == 0 { 0.0 } else { 0.5 / nf };
-                    b.tbox.max[a] = if last { 1.0 } else { 1.0 - 0.5 / nf };
-                    b.bbox.min[a] = if o == 0 { 0.0 } else { (o as f64 + 0.5) / s };
-                    b.bbox.max[a] = if dims[a] - o == bs {
-                        1.0
-                    } else {
-                        ((o as f64 + bs as f64 - 0.5) / s).min(1.0)
-                    };
-                    b.dbox.min[a] = o as f64 / s;
-                    b.dbox.max[a] = (o as f64 + nf) / s;
+                    let size = dims[a].max(1) as f64;
+                    let (s, n) = (start[a] as f64, len[a] as f64);
+                    let first = start[a] == 0;
+                    let last = start[a] + len[a] >= dims[a];
+                    bbox.min[a] = if first { 0.0 } else { (s + 0.5) / size };
+                    bbox.max[a] = if last { 1.0 } else { (s + n - 0.5) / size };
+                    tbox.min[a] = if first { 0.0 } else { 0.5 / n };
+                    tbox.max[a] = if last { 1.0 } else { (n - 0.5) / n };
+                    dbox.min[a] = s / size;
+                    dbox.max[a] = (s + n) / size;
                 }
-                out.push(b);
+                out.push(Brick {
+                    index: out.len(),
+                    voxels: VoxelBox::new(start, len),
+                    bbox,
+                    tbox,
+                    dbox,
+                });
             }
         }
     }
     out
+}
+
+impl Brick {
+    /// Texture coordinate (inside this brick's texture) of unit coordinate `p`.
+    pub fn tex_from_unit(&self, p: [f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|a| (p[a] - self.dbox.min[a]) / (self.dbox.max[a] - self.dbox.min[a]))
+    }
 }
 
 #[cfg(test)]
@@ -126,98 +104,82 @@ mod tests {
     use super::*;
 
     #[test]
-    fn small_volume_is_one_brick() {
-        let b = bricks([100, 50, 3], 256);
+    fn single_brick_when_it_fits() {
+        let b = bricks([256, 256, 128], 256);
         assert_eq!(b.len(), 1);
-        assert_eq!(b[0].offset, [0; 3]);
-        assert_eq!(b[0].size, [100, 50, 3]);
-        let unit = UnitBox {
-            min: [0.0; 3],
-            max: [1.0; 3],
-        };
-        assert_eq!(b[0].tbox, unit);
-        assert_eq!(b[0].bbox, unit);
-        assert_eq!(b[0].dbox, unit);
+        assert_eq!(b[0].voxels, VoxelBox::whole([256, 256, 128]));
+        assert_eq!(b[0].bbox.min, [0.0; 3]);
+        assert_eq!(b[0].bbox.max, [1.0; 3]);
+        assert_eq!(b[0].tbox, b[0].bbox);
     }
 
     #[test]
-    fn counts_follow_fluorender() {
-        // ceil((size-1)/(bsize-1)) per axis.
-        for (size, bs, want) in [
-            (256, 256, 1),
-            (257, 256, 2),
-            (300, 256, 2),
-            (511, 256, 2),
-            (512, 256, 3),
-            (1000, 128, 8),
-        ] {
-            let n = bricks([size, 1, 1], bs).len();
-            let expect = ((size - 1) as f64 / (bs.min(pow2(size)) - 1) as f64).ceil() as usize;
-            assert_eq!(n, want, "size {size} brick {bs}");
-            assert_eq!(n, expect);
+    fn bricks_overlap_by_one_voxel_and_meet_at_voxel_centres() {
+        let dims = [100, 40, 9];
+        let b = bricks(dims, 32);
+        // x: bsize 32 → ceil(99/31) = 4 bricks; y: ceil(39/31) = 2; z: 9 ≤ 16 → 1.
+        assert_eq!(b.len(), 4 * 2);
+        let xs: Vec<_> = b
+            .iter()
+            .filter(|b| b.voxels.offset[1] == 0)
+            .map(|b| b.voxels)
+            .collect();
+        assert_eq!(
+            xs.iter().map(|v| v.offset[0]).collect::<Vec<_>>(),
+            vec![0, 31, 62, 93]
+        );
+        assert_eq!(xs.last().unwrap().size[0], 7);
+        for w in b
+            .windows(2)
+            .filter(|w| w[0].voxels.offset[1] == w[1].voxels.offset[1])
+        {
+            assert_eq!(
+                w[0].voxels.offset[0] + w[0].voxels.size[0] - 1,
+                w[1].voxels.offset[0]
+            );
+            assert!(
+                (w[0].bbox.max[0] - w[1].bbox.min[0]).abs() < 1e-12,
+                "geometry boxes meet"
+            );
         }
-        assert_eq!(bricks([300, 300, 300], 256).len(), 8);
-        assert!(bricks([0, 3, 3], 256).is_empty());
-    }
-
-    #[test]
-    #[allow(clippy::needless_range_loop)]
-    fn bricks_overlap_by_one_voxel_and_cover() {
-        let dims = [300, 130, 17];
-        let b = bricks(dims, 64);
-        for a in 0..3 {
-            let mut starts: Vec<(u32, u32)> = b.iter().map(|x| (x.offset[a], x.size[a])).collect();
-            starts.sort();
-            starts.dedup();
-            assert_eq!(starts[0].0, 0);
-            for w in starts.windows(2) {
-                assert_eq!(w[1].0, w[0].0 + w[0].1 - 1, "axis {a}: one voxel overlap");
+        // Every unit point maps to the same voxel position through any brick holding it.
+        let p = [31.5 / 100.0, 0.3, 0.5];
+        for br in b
+            .iter()
+            .filter(|br| (0..3).all(|a| br.bbox.min[a] <= p[a] && p[a] <= br.bbox.max[a]))
+        {
+            let t = br.tex_from_unit(p);
+            let voxel = br.voxels.offset[0] as f64 + t[0] * br.voxels.size[0] as f64;
+            assert!((voxel - 31.5).abs() < 1e-9);
+        }
+        // tbox is bbox seen through tex_from_unit.
+        for br in &b {
+            let t0 = br.tex_from_unit(br.bbox.min);
+            let t1 = br.tex_from_unit(br.bbox.max);
+            for a in 0..3 {
+                assert!(
+                    (t0[a] - br.tbox.min[a]).abs() < 1e-12
+                        && (t1[a] - br.tbox.max[a]).abs() < 1e-12
+                );
             }
-            let last = starts.last().unwrap();
-            assert_eq!(last.0 + last.1, dims[a]);
         }
-        // x fastest.
-        assert_eq!(b[1].offset[0], 63);
-        assert_eq!(b[1].offset[1], 0);
     }
 
     #[test]
-    fn boxes_meet_at_voxel_centres() {
-        let dims = [300, 1, 1];
-        let b = bricks(dims, 256);
-        assert_eq!(b.len(), 2);
-        let (b0, b1) = (&b[0], &b[1]);
-        assert_eq!(b0.size[0], 256);
-        assert_eq!(b1.offset[0], 255);
-        assert_eq!(b1.size[0], 45);
-        // first brick: tbox 0 .. 1-0.5/256, bbox 0 .. (256-0.5)/300
-        assert_eq!(b0.tbox.min[0], 0.0);
-        assert_eq!(b0.tbox.max[0], 1.0 - 0.5 / 256.0);
-        assert_eq!(b0.bbox.max[0], 255.5 / 300.0);
-        assert_eq!(b0.dbox.max[0], 256.0 / 300.0);
-        // second: tbox 0.5/45 .. 1, bbox (255.5)/300 .. 1
-        assert_eq!(b1.tbox.min[0], 0.5 / 45.0);
-        assert_eq!(b1.tbox.max[0], 1.0);
-        assert_eq!(b1.bbox.min[0], 255.5 / 300.0);
-        assert_eq!(b1.bbox.max[0], 1.0);
-        assert_eq!(b1.dbox.min[0], 255.0 / 300.0);
-        assert_eq!(b1.dbox.max[0], 1.0);
-        // Adjacent bbox edges coincide; the geometry edge maps to the same texel centre in both.
-        assert_eq!(b0.bbox.max[0], b1.bbox.min[0]);
-        let tex0 = (b0.bbox.max[0] - b0.dbox.min[0]) / (b0.dbox.max[0] - b0.dbox.min[0]);
-        assert!((tex0 - b0.tbox.max[0]).abs() < 1e-12);
-        let tex1 = (b1.bbox.min[0] - b1.dbox.min[0]) / (b1.dbox.max[0] - b1.dbox.min[0]);
-        assert!((tex1 - b1.tbox.min[0]).abs() < 1e-12);
-    }
-
-    #[test]
-    fn exact_multiple_last_brick_reaches_one() {
-        // size 511 = 2·256 − 1: second brick is exactly bsize voxels and ends the axis.
-        let b = bricks([511, 1, 1], 256);
-        assert_eq!(b.len(), 2);
-        assert_eq!(b[1].offset[0], 255);
-        assert_eq!(b[1].size[0], 256);
-        assert_eq!(b[1].tbox.max[0], 1.0);
-        assert_eq!(b[1].bbox.max[0], 1.0);
+    fn bricks_cover_every_voxel() {
+        let dims = [70, 33, 20];
+        let b = bricks(dims, 16);
+        let mut hit = vec![0u8; 70 * 33 * 20];
+        for br in &b {
+            let v = br.voxels;
+            for z in v.offset[2]..v.offset[2] + v.size[2] {
+                for y in v.offset[1]..v.offset[1] + v.size[1] {
+                    for x in v.offset[0]..v.offset[0] + v.size[0] {
+                        hit[((z * 33 + y) * 70 + x) as usize] = 1;
+                    }
+                }
+            }
+        }
+        assert!(hit.iter().all(|&h| h == 1));
     }
 }
