@@ -8,6 +8,10 @@ mod io;
 #[allow(dead_code, unused_imports)]
 #[path = "../../src/volume/mod.rs"]
 mod volume;
+// `io::scene_source` adapts datasets to the scene model.
+#[allow(dead_code, unused_imports)]
+#[path = "../../src/scene/mod.rs"]
+mod scene;
 
 mod common;
 
