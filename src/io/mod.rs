@@ -869,6 +869,14 @@ pub fn write_streamed<'a>(
         Ok(())
     };
     let kind = writable(path)?;
+    if matches!(ext(path).as_str(), "msk" | "lbl") {
+        return Err(IoError::Unwritable {
+            path: path.to_path_buf(),
+            reason: "a .msk/.lbl holds a mask or labels: write it with write_mask / write_labels, \
+                     or give a volume a .nrrd or .tif name"
+                .into(),
+        });
+    }
     let result = if kind == "tiff" {
         let (bits, fmt) = match st {
             SampleType::U8 => (8, 1),

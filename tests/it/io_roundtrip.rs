@@ -122,6 +122,12 @@ fn masks_and_labels_round_trip() {
         assert_eq!(back.dims, dims);
         assert_eq!(back.spacing, labels.spacing, "{name}");
     }
+    // A volume is not written under a mask's or label's name.
+    let v = &volumes()[1];
+    let e = io::write_volume(&d.join("v.msk"), v)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("v.msk") && e.contains("write_mask"), "{e}");
     // A mask must be uint8: a label file is refused.
     let e = io::read_mask(&d.join("a.lbl")).unwrap_err().to_string();
     assert!(e.contains("a.lbl") && e.contains("uint8"), "{e}");
