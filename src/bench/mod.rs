@@ -3,6 +3,7 @@
 //! Each suite returns JSON and writes SVG charts into the output folder; `run` adds the machine
 //! description and writes `results.json` and `index.html` (the report a reader opens).
 
+pub mod peers;
 pub mod render;
 pub mod stability;
 
@@ -110,7 +111,7 @@ pub fn run(
     let mut suites = serde_json::Map::new();
     let mut report = Vec::new();
     if matches!(suite, Suite::Render | Suite::All) {
-        let (v, html) = render::run(quick, out, gl, assets)?;
+        let (v, html) = render::run(quick, out, gl, assets, &python)?;
         suites.insert("render".into(), v);
         report.push(html);
     }
@@ -281,12 +282,68 @@ fn filters_suite(
         python: Some(python.to_path_buf()),
         ..Default::default()
     };
-    let v = crate::compute::filter::bench::run(cl.as_ref(), assets, &opts)?;
+    let mut v = crate::compute::filter::bench::run(cl.as_ref(), assets, &opts)?;
+    // Peers on the same u8 volume: pyclesperanto on the OpenCL device, scikit-image thresholds
+    // against FluoRender's auto-threshold rule.
+    let scratch = out.join("peer-scratch");
+    std::fs::create_dir_all(&scratch)?;
+    let vol = crate::compute::filter::bench::bench_volume(opts.dims, false);
+    let bytes = vol.voxels.as_bytes();
+    let raw = peers::write_raw(&scratch, "filters_u8.raw", &bytes)?;
+    let d = opts.dims.map(|x| x.to_string());
+    let args = |extra: &[&str]| -> Vec<String> {
+        let mut a = vec![raw.clone(), d[0].clone(), d[1].clone(), d[2].clone()];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let cle = peers::run(python, &scratch, "clesperanto", &args(&["u8"]));
+    let thr = peers::run(python, &scratch, "skimage-threshold", &args(&["u8"]));
+    let t = std::time::Instant::now();
+    let mut sel = crate::segment::Selector::new(
+        std::sync::Arc::new(vol.clone()),
+        crate::scene::ChannelSettings::default(),
+    );
+    let ours = sel.head_threshold()?;
+    let ours_ms = t.elapsed().as_secs_f64() * 1e3;
+    if let Some(o) = v.as_object_mut() {
+        o.insert("peer_pyclesperanto".into(), cle.clone());
+        o.insert(
+            "thresholds".into(),
+            json!({ "fluorender_head_rule": ours, "fluorender_ms": ours_ms, "skimage": thr }),
+        );
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    let cle_row = match cle["ms"].as_object() {
+        Some(m) => m
+            .iter()
+            .map(|(k, v)| {
+                format!(
+                    "{k} {}",
+                    v.as_f64()
+                        .map(|x| format!("{x:.0} ms"))
+                        .unwrap_or_else(|| v.to_string())
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", "),
+        None => format!(
+            "missing ({})",
+            cle.get("missing")
+                .or(cle.get("error"))
+                .cloned()
+                .unwrap_or_default()
+        ),
+    };
     let html = format!(
         "<h2>Filters</h2><p>{:?} u8 and u16, OpenCL on {}, Rust, scipy.ndimage where available.</p>\
-         <p><img src=filters.svg></p>",
+         <p><img src=filters.svg></p><p>pyclesperanto (same u8 volume as float, same device): {}.</p>\
+         <p>Auto-threshold (normalized): FluoRender 2.34 rule {:.4}; scikit-image Otsu {}, mean {}.</p>",
         opts.dims,
-        cl.as_ref().map(|c| c.device_name().to_string()).unwrap_or_else(|| "no OpenCL device".into())
+        cl.as_ref().map(|c| c.device_name().to_string()).unwrap_or_else(|| "no OpenCL device".into()),
+        cle_row,
+        ours,
+        v["thresholds"]["skimage"]["otsu"],
+        v["thresholds"]["skimage"]["mean"],
     );
     Ok((v, html))
 }
@@ -309,7 +366,22 @@ fn components_suite(
         opencl: cl.is_some(),
         ..Default::default()
     };
-    let v = crate::analysis::bench::run(&opts, cl.as_ref());
+    let mut v = crate::analysis::bench::run(&opts, cl.as_ref());
+    let scratch = out.join("peer-scratch");
+    std::fs::create_dir_all(&scratch)?;
+    let mask = crate::analysis::bench::blob_mask(opts.dims, opts.seed);
+    let raw = peers::write_raw(&scratch, "blobs.u8", &mask)?;
+    let d = opts.dims.map(|x| x.to_string());
+    let sk = peers::run(
+        python,
+        &scratch,
+        "skimage-label",
+        &[raw, d[0].clone(), d[1].clone(), d[2].clone()],
+    );
+    let _ = std::fs::remove_dir_all(&scratch);
+    if let Some(p) = v.get_mut("peers").and_then(|p| p.as_object_mut()) {
+        p.insert("skimage".into(), sk);
+    }
     let ms = |x: &Value| x["ms_best"].as_f64().or_else(|| x["ms"].as_f64());
     let mut rows = Vec::new();
     let mut pts = Vec::new();
@@ -319,6 +391,7 @@ fn components_suite(
         ("fluorender (OpenCL)", &v["opencl"]),
         ("cc3d", &v["peers"]["cc3d"]),
         ("scipy.ndimage.label", &v["peers"]["scipy"]),
+        ("skimage.measure.label", &v["peers"]["skimage"]),
     ];
     for (i, (name, e)) in entries.iter().enumerate() {
         let t = ms(e);
@@ -334,7 +407,7 @@ fn components_suite(
     }
     crate::chart::line_chart(
         &out.join("components.svg"),
-        "26-connected labelling ms (1 Rust, 2 Rust 1 thread, 3 OpenCL, 4 cc3d, 5 scipy)",
+        "26-connected labelling ms (1 Rust, 2 Rust 1 thread, 3 OpenCL, 4 cc3d, 5 scipy, 6 skimage)",
         ("tool", crate::chart::Scale::Linear),
         ("ms", crate::chart::Scale::Log),
         &[crate::chart::Series {

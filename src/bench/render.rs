@@ -66,6 +66,7 @@ pub fn run(
     out: &Path,
     gl: GlBackend,
     assets: &Assets,
+    python: &Path,
 ) -> anyhow::Result<(Value, String)> {
     let gpu = GpuContext::headless(gl)?;
     let size: u32 = if quick { 128 } else { 512 };
@@ -91,7 +92,25 @@ pub fn run(
     let mut full_pts = Vec::new();
     let mut first_pts = Vec::new();
     let mut sample_rates = Vec::new();
+    let mut vtk_pts = Vec::new();
+    let scratch = out.join("peer-scratch");
+    std::fs::create_dir_all(&scratch)?;
     for &n in &counts {
+        // VTK on the same channels (their occupied boxes), same image size, same GL device.
+        let vtk = if n <= 32 {
+            let manifest = super::peers::write_demo_manifest(&scratch, n)?;
+            super::peers::run(
+                python,
+                &scratch,
+                "vtk-render",
+                &[manifest, size.to_string()],
+            )
+        } else {
+            json!({ "missing": "not run above 32 channels (input files)" })
+        };
+        if let Some(ms) = vtk["ms"].as_f64() {
+            vtk_pts.push((n as f64, ms));
+        }
         let atlas = DemoAtlas {
             channels: n,
             ..DemoAtlas::default()
@@ -118,8 +137,10 @@ pub fn run(
             "fragments": warm.fragments,
             "samples_per_s": samples_per_s,
             "texture_mb": warm.pool.peak_bytes as f64 / 1e6,
+            "peer_vtk": vtk,
         }));
     }
+    let _ = std::fs::remove_dir_all(&scratch);
     line_chart(
         &out.join("render_channels.svg"),
         &format!("Frame time vs channels ({size}², demo atlas 256×256×128)"),
@@ -133,6 +154,10 @@ pub fn run(
             Series {
                 name: format!("first progressive frame ({} ms budget)", budget.as_millis()),
                 points: first_pts,
+            },
+            Series {
+                name: "VTK vtkSmartVolumeMapper (same channels, same device)".into(),
+                points: vtk_pts,
             },
         ],
     )?;
