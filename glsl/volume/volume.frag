@@ -42,6 +42,44 @@ uniform vec4 loc18;       // (alpha, alpha_power, luminance, 0)
 uniform vec4 loc19;       // fog colour
 uniform mat4 matrix2;     // brick texture -> unit volume coordinates (dbox)
 
+uniform vec4 loc22;       // radial colormap: centre (physical), radius
+uniform vec4 loc23;       // linear colormap: plane 0 (n, d), physical
+uniform vec4 loc25;       // linear colormap: plane 1
+uniform vec4 loc24;       // (time point, time points, 0, 0)
+uniform vec4 loc26;       // the volume's physical extent (unit -> physical)
+
+// The colormap value of §2.6: projections 1 (intensity), 2/3/4 (Z/Y/X), 8 (gradient magnitude)
+// through the range loc6; 5 (time), 6 (radial), 7 (linear), 9 (normal) direct.
+float fr_colormap_value(float tf, float g, vec3 grad, vec3 p) {
+    vec3 pp = p * loc26.xyz;
+#if COLORMAP_PROJ == 5
+    return clamp(loc24.x / max(loc24.y, 1.0), 0.0, 1.0);
+#elif COLORMAP_PROJ == 6
+    return clamp(1.0 - length(pp - loc22.xyz) / loc22.w, 0.0, 1.0);
+#elif COLORMAP_PROJ == 7
+    float d0 = dot(pp, loc23.xyz) + loc23.w;
+    float d1 = dot(pp, loc25.xyz) + loc25.w;
+    return clamp(d0 / (d0 - d1), 0.0, 1.0);
+#elif COLORMAP_PROJ == 9
+    vec3 n = length(grad) > 0.0 ? normalize(grad) : vec3(0.0);
+    return clamp(0.5 * (dot(n, loc0.xyz) + 1.0), 0.0, 1.0);
+#else
+    float val;
+#if COLORMAP_PROJ == 2
+    val = p.z;
+#elif COLORMAP_PROJ == 3
+    val = p.y;
+#elif COLORMAP_PROJ == 4
+    val = p.x;
+#elif COLORMAP_PROJ == 8
+    val = g;
+#else
+    val = tf;
+#endif
+    return clamp((val - loc6.x) / loc6.z, 0.0, 1.0);
+#endif
+}
+
 float fr_gradient(vec3 tc, out vec3 grad) {
     vec3 d = loc4.xyz;
     grad = 0.5 * vec3(
@@ -94,19 +132,7 @@ void main() {
     {
         // FluoRender VOL_COLORMAP_MIP encoding: MAX keeps the brightest sample's value in b and,
         // through the large multipliers, its colormap value in r and g.
-        float val;
-#if COLORMAP_PROJ == 2
-        val = p.z;
-#elif COLORMAP_PROJ == 3
-        val = p.y;
-#elif COLORMAP_PROJ == 4
-        val = p.x;
-#elif COLORMAP_PROJ == 8
-        val = g;
-#else
-        val = tf;
-#endif
-        float cm = clamp((val - loc6.x) / loc6.z, 0.0, 1.0);
+        float cm = fr_colormap_value(tf, g, grad, p.xyz);
         frag_color = vec4(256.3 * tf + cm, 1053.1 * tf + cm, tf, tf);
         return;
     }
@@ -120,19 +146,7 @@ void main() {
     use_cmap = use_cmap || masked;
 #endif
     if (use_cmap) {
-        float val;
-#if COLORMAP_PROJ == 2
-        val = p.z;
-#elif COLORMAP_PROJ == 3
-        val = p.y;
-#elif COLORMAP_PROJ == 4
-        val = p.x;
-#elif COLORMAP_PROJ == 8
-        val = g;
-#else
-        val = tf;
-#endif
-        float cm = clamp((val - loc6.x) / loc6.z, 0.0, 1.0);
+        float cm = fr_colormap_value(tf, g, grad, p.xyz);
         color = fr_colormap(COLORMAP_ID, cm, loc6.w, loc9.rgb, loc16.rgb);
     }
 #endif

@@ -84,6 +84,7 @@ struct ChannelPrep {
     gradient: bool,
     shading: Option<([f64; 3], f64, f64)>,
     legacy: Option<[f64; 4]>,
+    light: [f64; 3],
     fog: Option<(f64, f64, f64)>,
     eye_from_unit: DMat4,
     spacing: [f64; 3],
@@ -111,14 +112,18 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
         &ch.settings,
         transfer::scalar_scale(src.sample_type(), src.max_value()),
         rate,
-    );
+    )
+    .with_extent(dims, src.spacing());
     let bricks = brick::bricks(dims, settings.brick_size);
     let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
     let s = &ch.settings;
     let (_, light) = view_dirs(scene, dims, src.spacing());
     let (fs, fe) = super::volume_renderer::fog_range(scene, dims, src.spacing());
     ChannelPrep {
-        gradient: s.shading || s.boundary[0] > 0.0 || (s.colormap_proj == 8 && u.main_colormap),
+        gradient: s.shading
+            || s.boundary[0] > 0.0
+            || (matches!(s.colormap_proj, 8 | 9) && u.main_colormap),
+        light: [light.x, light.y, light.z],
         shading: s.shading.then_some((
             [light.x, light.y, light.z],
             s.shading_params[0],
@@ -251,6 +256,7 @@ fn render_unit(
                             ctx.grad = grad;
                         }
                         ctx.shading = cp.shading;
+                        ctx.light = cp.light;
                         ctx.legacy = cp.legacy;
                         ctx.label = cp.labels.as_ref().map(|l| {
                             l.labels[(v[2] * l.dims[1] as usize + v[1]) * l.dims[0] as usize + v[0]]

@@ -42,6 +42,14 @@ pub struct VolumeUniforms {
     pub colormap: u32,
     /// Colormap value source.
     pub colormap_proj: u32,
+    /// Radial colormap centre and radius (physical).
+    pub loc22: [f64; 4],
+    /// Linear colormap planes (physical).
+    pub planes: [[f64; 4]; 2],
+    /// (time point, time points).
+    pub time: [f64; 2],
+    /// The volume's physical extent (unit → physical), set by the renderer from the source.
+    pub extent: [f64; 3],
 }
 
 impl VolumeUniforms {
@@ -92,7 +100,17 @@ impl VolumeUniforms {
             mask_component: s.mask_mode == ColorMode::Component,
             colormap: s.colormap.min(8),
             colormap_proj: s.colormap_proj,
+            loc22: s.colormap_radial,
+            planes: s.colormap_planes,
+            time: s.time_position,
+            extent: [1.0; 3],
         }
+    }
+
+    /// With the volume's physical extent (dims × spacing) for the radial and linear colormaps.
+    pub fn with_extent(mut self, dims: [u32; 3], spacing: [f64; 3]) -> Self {
+        self.extent = std::array::from_fn(|a| dims[a] as f64 * spacing[a]);
+        self
     }
 
     /// Whether any clip plane cuts into the volume.
@@ -205,6 +223,40 @@ pub fn colormap(id: u32, cm: f64, w: f64, main: [f64; 3], alt: [f64; 3]) -> [f64
 }
 
 fn colormap_value(tf: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> f64 {
+    colormap_value_with(tf, g, [0.0; 3], [0.0, 0.0, 1.0], unit_pos, u)
+}
+
+/// §2.6's colormap value, every projection (`grad` and `light` for the normal projection 9).
+pub fn colormap_value_with(
+    tf: f64,
+    g: f64,
+    grad: [f64; 3],
+    light: [f64; 3],
+    unit_pos: [f64; 3],
+    u: &VolumeUniforms,
+) -> f64 {
+    let pp: [f64; 3] = std::array::from_fn(|a| unit_pos[a] * u.extent[a]);
+    match u.colormap_proj {
+        5 => return (u.time[0] / u.time[1].max(1.0)).clamp(0.0, 1.0),
+        6 => {
+            let d = ((pp[0] - u.loc22[0]).powi(2)
+                + (pp[1] - u.loc22[1]).powi(2)
+                + (pp[2] - u.loc22[2]).powi(2))
+            .sqrt();
+            return (1.0 - d / u.loc22[3]).clamp(0.0, 1.0);
+        }
+        7 => {
+            let [a, b] = u.planes;
+            let d0 = pp[0] * a[0] + pp[1] * a[1] + pp[2] * a[2] + a[3];
+            let d1 = pp[0] * b[0] + pp[1] * b[1] + pp[2] * b[2] + b[3];
+            return (d0 / (d0 - d1)).clamp(0.0, 1.0);
+        }
+        9 => {
+            let n = normalize(grad);
+            return (0.5 * (dot(n, light) + 1.0)).clamp(0.0, 1.0);
+        }
+        _ => {}
+    }
     let val = match u.colormap_proj {
         2 => unit_pos[2],
         3 => unit_pos[1],
@@ -263,6 +315,8 @@ pub struct SampleContext {
     pub legacy: Option<[f64; 4]>,
     /// The sample's component label and whether the colour mode in effect is `Component`.
     pub label: Option<u32>,
+    /// Light (view) direction in object space, for the normal colormap projection.
+    pub light: [f64; 3],
     /// Fog: (intensity, start, end, |eye z| of the sample), when on; fades to black.
     pub fog: Option<(f64, f64, f64, f64)>,
 }
@@ -369,7 +423,7 @@ pub fn fragment_with(
     let mut color = if masked { u.loc16 } else { u.loc9 };
     let use_cmap = (u.main_colormap && !masked) || (u.mask_colormap && masked);
     if use_cmap {
-        let cm = colormap_value(tf, g, unit_pos, u);
+        let cm = colormap_value_with(tf, g, ctx.grad, ctx.light, unit_pos, u);
         color = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
     }
     let use_label = (u.main_component && !masked) || (u.mask_component && masked);

@@ -158,11 +158,11 @@ impl VolumeShaderKey {
                 ..base
             });
         }
-        for colormap_proj in [1, 2, 3, 4, 8] {
+        for colormap_proj in [1, 2, 3, 4, 5, 6, 7, 8, 9] {
             v.push(Self {
                 main_colormap: true,
                 colormap_proj,
-                gradient: colormap_proj == 8,
+                gradient: matches!(colormap_proj, 8 | 9),
                 ..base
             });
         }
@@ -669,7 +669,7 @@ impl VolumeRenderer {
     fn channel_key(scene: &Scene, c: usize, u: &VolumeUniforms) -> VolumeShaderKey {
         let s = &scene.channels[c].settings;
         VolumeShaderKey {
-            gradient: s.boundary[0] > 0.0 || (s.colormap_proj == 8 && u.main_colormap),
+            gradient: s.boundary[0] > 0.0 || (matches!(s.colormap_proj, 8 | 9) && u.main_colormap),
             shading: s.shading,
             fog: scene.fog.enabled,
             clip: s.clip != [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
@@ -701,7 +701,10 @@ impl VolumeRenderer {
             },
         );
         let ss = transfer::scalar_scale(src.sample_type(), src.max_value());
-        (VolumeUniforms::new(&ch.settings, ss, rate), rate)
+        (
+            VolumeUniforms::new(&ch.settings, ss, rate).with_extent(dims, src.spacing()),
+            rate,
+        )
     }
 
     /// Sets every per-channel uniform of `program` for channel `c`.
@@ -756,6 +759,19 @@ impl VolumeRenderer {
         for (i, plane) in u.clip.iter().enumerate() {
             program.set_vec4(&format!("loc{}", 10 + i), v4(*plane));
         }
+        program.set_vec4("loc22", v4(u.loc22));
+        program.set_vec4("loc23", v4(u.planes[0]));
+        program.set_vec4("loc25", v4(u.planes[1]));
+        program.set_vec4("loc24", [u.time[0] as f32, u.time[1] as f32, 0.0, 0.0]);
+        program.set_vec4(
+            "loc26",
+            [
+                u.extent[0] as f32,
+                u.extent[1] as f32,
+                u.extent[2] as f32,
+                0.0,
+            ],
+        );
         program.set_vec4(
             "loc17",
             [u.loc17[0] as f32, u.loc17[1] as f32, u.loc17[2] as f32, 0.0],

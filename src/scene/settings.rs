@@ -163,6 +163,14 @@ pub struct ChannelSettings {
     pub colormap_inv: f64,
     /// Colormap range low / high.
     pub colormap_range: [f64; 2],
+    /// Radial colormap (projection 6): centre (physical units from the volume's corner) and
+    /// radius; `cm = 1 − |p − centre| / r`.
+    pub colormap_radial: [f64; 4],
+    /// Linear colormap (projection 7): two planes (n, d) in physical units;
+    /// `cm = d0 / (d0 − d1)` with `d = dot(p, n) + d`.
+    pub colormap_planes: [[f64; 4]; 2],
+    /// Time point and number of time points (projection 5: `cm = t / T`).
+    pub time_position: [f64; 2],
     /// Clip box in normalized volume coordinates: (x0, x1, y0, y1, z0, z1).
     pub clip: [f64; 6],
     /// The channel's own 2-D adjustment.
@@ -199,6 +207,9 @@ impl Default for ChannelSettings {
             colormap_proj: 1,
             colormap_inv: 1.0,
             colormap_range: [0.0, 1.0],
+            colormap_radial: [0.0, 0.0, 0.0, 1.0],
+            colormap_planes: [[1.0, 0.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 1.0]],
+            time_position: [0.0, 1.0],
             clip: [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
             tone: ToneMap::default(),
         }

@@ -572,3 +572,19 @@ fn shadows_darken_behind_nearer_structures_only() {
         plain[c]
     );
 }
+
+#[test]
+fn every_colormap_projection_matches_reference() {
+    // 2/3/4 coordinates, 5 time, 6 radial, 7 linear, 8 gradient magnitude, 9 normal.
+    for proj in [2u32, 3, 4, 5, 6, 7, 8, 9] {
+        let mut s = two_channel_scene();
+        let c = &mut s.channels[0].settings;
+        c.main_mode = ColorMode::Colormap;
+        c.colormap = 0;
+        c.colormap_proj = proj;
+        c.colormap_radial = [16.0, 14.0, 10.0, 12.0];
+        c.colormap_planes = [[1.0, 0.0, 0.0, -4.0], [1.0, 0.0, 0.0, -28.0]];
+        c.time_position = [2.0, 5.0];
+        check(&format!("colormap projection {proj}"), &s, 256, 0.03, 5e-4);
+    }
+}
