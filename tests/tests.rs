@@ -13,6 +13,12 @@ mod support;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/io_real.rs"]
+mod io_real;
+#[path = "it/io_roundtrip.rs"]
+mod io_roundtrip;
+#[path = "it/io_tiff.rs"]
+mod io_tiff;
 #[path = "it/kernels.rs"]
 mod kernels;
 #[path = "it/render_target.rs"]
