@@ -11,6 +11,7 @@
 //! | [`volume`] | channels, voxels, boxes, bricks, the demo atlas | no |
 //! | [`scene`] | channels with render settings, groups, camera, view | no |
 //! | [`io`] | TIFF / NRRD / `.msk` / `.lbl` readers and writers, lazy datasets | no |
+//! | [`project`] | FluoRender `.vrp` projects (INI and XML) ⇄ scene, legacy mapping | no |
 //! | [`assets`] | shader/kernel sources, embedded or from disk | no |
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
 //! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
@@ -27,6 +28,7 @@ pub mod compute;
 pub mod doctor;
 pub mod gpu;
 pub mod io;
+pub mod project;
 pub mod render;
 pub mod scene;
 pub mod volume;

@@ -131,7 +131,7 @@ pub struct Group {
 }
 
 /// Depth attenuation ("fog", §2.8).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Fog {
     /// On or off (view default off).
     pub enabled: bool,

@@ -160,6 +160,20 @@ pub struct ChannelSettings {
     pub clip: [f64; 6],
     /// The channel's own 2-D adjustment.
     pub tone: ToneMap,
+    /// Display scaling per axis on top of the spacing (project key `scaling`, legacy `scl`);
+    /// default 1, 1, 1. Kept for projects; the renderer does not apply it yet.
+    pub scaling: [f64; 3],
+    /// Per-channel mix mode override (project `channel_mix_mode` of a volume, legacy
+    /// `depth_ovrd = 2` → depth); `None` = follow the group and view (default).
+    pub mix_override: Option<MixMode>,
+    /// Listed in the view's legend (`legend`, default true).
+    pub legend: bool,
+    /// Noise reduction (Lanczos filtering of the channel image, `noise_red`); default false.
+    /// Kept for projects; the renderer does not apply it yet.
+    pub noise_reduction: bool,
+    /// Shadow on (`shadow`, default false) and its intensity (`shadow_darkness`, default 0.5).
+    /// Kept for projects; the renderer does not draw shadows yet.
+    pub shadow: (bool, f64),
 }
 
 impl Default for ChannelSettings {
@@ -191,6 +205,11 @@ impl Default for ChannelSettings {
             colormap_range: [0.0, 1.0],
             clip: [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
             tone: ToneMap::default(),
+            scaling: [1.0; 3],
+            mix_override: None,
+            legend: true,
+            noise_reduction: false,
+            shadow: (false, 0.5),
         }
     }
 }
