@@ -75,6 +75,34 @@ pub enum Command {
     Info(InfoArgs),
     /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
     Convert(ConvertArgs),
+    /// Describe FluoRender projects (.vrp): channels with their settings and resolved data
+    /// paths, groups, view, camera (`info` routes .vrp files here too).
+    ProjectInfo(ProjectInfoArgs),
+    /// Open a FluoRender project (2.24 INI or 2.34 XML) and save it as a FluoRender 2.34 XML
+    /// project (data paths relative to the new file's folder; unknown keys kept).
+    ProjectSave(ProjectSaveArgs),
+}
+
+/// `project-info` options.
+#[derive(Debug, Args)]
+pub struct ProjectInfoArgs {
+    /// Project files (.vrp).
+    #[arg(required = true, value_name = "P.vrp")]
+    pub files: Vec<PathBuf>,
+    /// Print JSON (see README, "Projects").
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `project-save` options.
+#[derive(Debug, Args)]
+pub struct ProjectSaveArgs {
+    /// The project to read.
+    #[arg(value_name = "IN.vrp")]
+    pub input: PathBuf,
+    /// The project to write (FluoRender 2.34 XML).
+    #[arg(short, long, value_name = "OUT.vrp")]
+    pub output: PathBuf,
 }
 
 /// `info` options.
@@ -146,6 +174,11 @@ pub struct DoctorArgs {
 /// the image (divide by the 4th component; origin top-left, y down).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
+    /// Render a FluoRender project (.vrp, 2.24 INI or 2.34 XML): its volumes, groups, settings
+    /// and camera. View flags given explicitly (--rotate, --zoom, --persp, --mix, --mode,
+    /// --gamma, --alpha, --colormap, --sample-rate, --channels, --brick-size) override it.
+    #[arg(long, value_name = "P.vrp", conflicts_with = "demo")]
+    pub project: Option<PathBuf>,
     /// Render the embedded demo atlas (procedural clonal units in a 256×256×128 brain); the
     /// optional value is the number of channels (default 96).
     #[arg(long, num_args = 0..=1, default_missing_value = "96", value_name = "N")]

@@ -21,6 +21,8 @@ mod io_roundtrip;
 mod io_tiff;
 #[path = "it/kernels.rs"]
 mod kernels;
+#[path = "it/project.rs"]
+mod project;
 #[path = "it/render_target.rs"]
 mod render_target;
 #[path = "it/renderer.rs"]

@@ -5,6 +5,7 @@
 mod convert_cmd;
 mod doctor_cmd;
 mod info_cmd;
+mod project_cmd;
 mod render_cmd;
 
 use crate::assets::Assets;
@@ -21,7 +22,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match &cli.command {
         Command::Doctor(a) => doctor_cmd::run(&cli, a, &assets),
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
+        Command::Info(a) if a.files.iter().any(|f| project_cmd::is_project(f)) => {
+            project_cmd::info_mixed(a)
+        }
         Command::Info(a) => info_cmd::run(a),
+        Command::ProjectInfo(a) => project_cmd::info(a),
+        Command::ProjectSave(a) => project_cmd::save(a),
         Command::Convert(a) => convert_cmd::run(a),
     }
 }

@@ -9,6 +9,7 @@ use crate::render::volume_renderer::{FrameStats, RendererSettings, VolumeRendere
 use crate::scene::{ColorMode, Scene};
 use crate::volume::demo::DemoAtlas;
 use anyhow::Context as _;
+use std::collections::HashSet;
 use std::time::{Duration, Instant};
 
 /// What `render` did, as printed with `--json`.
@@ -57,26 +58,87 @@ pub struct ChannelMatrix {
     pub matrix: [f64; 16],
 }
 
+/// The `render` flags given on the command line (as opposed to clap defaults), found by parsing
+/// the process arguments again; empty when `run` was called without them.
+fn explicit_flags() -> HashSet<String> {
+    use clap::parser::ValueSource;
+    use clap::CommandFactory;
+    let Ok(m) = Cli::command().try_get_matches_from(std::env::args_os()) else {
+        return HashSet::new();
+    };
+    let Some(("render", rm)) = m.subcommand() else {
+        return HashSet::new();
+    };
+    rm.ids()
+        .filter(|id| rm.value_source(id.as_str()) == Some(ValueSource::CommandLine))
+        .map(|id| id.as_str().to_string())
+        .collect()
+}
+
+/// The scene of `--project P.vrp` and the project's memory settings; data files that cannot be
+/// loaded are reported on stderr (with where they were searched) and left out.
+fn project_scene(
+    path: &std::path::Path,
+    args: &RenderArgs,
+) -> anyhow::Result<(Scene, crate::project::ProjectSettings)> {
+    let mut p = crate::project::open(path)?;
+    for w in &p.warnings {
+        eprintln!("warning: {w}");
+    }
+    let loaded = p.load_scene();
+    for m in &loaded.missing {
+        eprintln!("warning: {}: {m}", path.display());
+    }
+    if loaded.scene.channels.is_empty() && !p.volumes.is_empty() {
+        anyhow::bail!(
+            "{}: none of its {} volume(s) could be loaded (see the warnings above); put the data files next to the project or fix their paths",
+            path.display(),
+            p.volumes.len()
+        );
+    }
+    let mut scene = loaded.scene;
+    apply_view_flags(&mut scene, args, Some(&explicit_flags()))?;
+    Ok((scene, p.settings))
+}
+
 fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     let n = args.demo.ok_or_else(|| {
-        UsageError("nothing to render: give --demo (file inputs arrive with the readers)".into())
+        UsageError(
+            "nothing to render: give --demo or --project P.vrp (file inputs arrive with the readers)"
+                .into(),
+        )
     })?;
     if !(1..=1024).contains(&n) {
         return Err(UsageError(format!("--demo {n} is outside 1..=1024 channels")).into());
     }
     let mut scene = Scene::demo(&DemoAtlas::with_channels(n));
-    apply_view_flags(&mut scene, args)?;
+    apply_view_flags(&mut scene, args, None)?;
     Ok(scene)
 }
 
-fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> {
+/// Applies the view flags; with `explicit` (a project's scene) only those given on the command
+/// line replace the project's values.
+fn apply_view_flags(
+    scene: &mut Scene,
+    args: &RenderArgs,
+    explicit: Option<&HashSet<String>>,
+) -> anyhow::Result<()> {
+    let given = |id: &str| explicit.map_or(true, |e| e.contains(id));
     if !(args.zoom.is_finite() && args.zoom > 0.0) {
         return Err(UsageError(format!("--zoom {} must be a positive number", args.zoom)).into());
     }
-    scene.camera.obj_rot = args.rotate;
-    scene.camera.scale = args.zoom;
-    scene.camera.perspective = args.persp;
-    scene.mix = args.mix;
+    if given("rotate") {
+        scene.camera.obj_rot = args.rotate;
+    }
+    if given("zoom") {
+        scene.camera.scale = args.zoom;
+    }
+    if given("persp") {
+        scene.camera.perspective = args.persp;
+    }
+    if given("mix") {
+        scene.mix = args.mix;
+    }
     if let Some(crate::cli::IndexList(list)) = &args.channels {
         if let Some(&bad) = list.iter().find(|&&c| c >= scene.channels.len()) {
             return Err(UsageError(format!(
@@ -247,13 +309,25 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
         }
     }
     let t = Instant::now();
-    let scene = build_scene(args)?;
-    let scene_ms = t.elapsed().as_secs_f64() * 1e3;
-    let settings = RendererSettings {
+    let mut settings = RendererSettings {
         brick_size: args.brick_size,
         capture: true,
         ..RendererSettings::default()
     };
+    let scene = match &args.project {
+        Some(p) => {
+            let (scene, ps) = project_scene(p, args)?;
+            if !explicit_flags().contains("brick_size") {
+                settings.brick_size = ps.brick_size();
+            }
+            if let Some(mb) = ps.gpu_memory_mb() {
+                settings.gpu_memory_mb = mb;
+            }
+            scene
+        }
+        None => build_scene(args)?,
+    };
+    let scene_ms = t.elapsed().as_secs_f64() * 1e3;
     let (w, h) = args.size;
     let backend = cli.gl.resolve(false);
     let (rgba, summary) = if backend == GlBackend::Window {
@@ -275,7 +349,7 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
         let budget = args.budget_ms.map(|ms| Duration::from_secs_f64(ms / 1e3));
         let drawn = draw(&gpu, &mut r, &scene, budget)?;
         let px = r.base().read_rgba_f32();
-        let rgba = image_out::premultiplied_to_rgba8(&px, w, h, [0.0; 3]);
+        let rgba = image_out::premultiplied_to_rgba8(&px, w, h, scene.background.map(|c| c as f32));
         (rgba, summary(&gpu, args, &scene, scene_ms, &drawn))
     };
     let oh = summary.size[1].min((rgba.len() / 4) as u32 / summary.size[0].max(1));

@@ -221,6 +221,9 @@ impl Project {
                     }
                     vol.name = v.name.clone();
                     v.dims = Some(vol.dims);
+                    // HEAD's voxel clip planes become the normalized box now the size is known.
+                    v.settings.clip = v.effective_clip();
+                    v.clip_voxels = None;
                     channel_of_volume.push(Some(channels.len()));
                     channels.push(SceneChannel {
                         name: v.name.clone(),

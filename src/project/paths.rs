@@ -95,9 +95,12 @@ fn search(dir: &Path, name: &str) -> Option<PathBuf> {
                 if seen > MAX_ENTRIES {
                     return folded;
                 }
-                let Ok(ft) = e.file_type() else { continue };
+                // Follows links (a linked data folder is common); depth and entries bound cycles.
+                let Ok(meta) = std::fs::metadata(e.path()) else {
+                    continue;
+                };
                 let fname = e.file_name();
-                if ft.is_dir() {
+                if meta.is_dir() {
                     next.push(e.path());
                 } else if fname == std::ffi::OsStr::new(name) {
                     return Some(e.path());
@@ -119,7 +122,16 @@ fn search(dir: &Path, name: &str) -> Option<PathBuf> {
 pub fn relative_to(target: &Path, base: &Path) -> String {
     let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     let (t, b) = (abs(target), abs(base));
-    match t.strip_prefix(&b) {
+    // Lexically first (keeps a symlinked data folder relative), then with links resolved.
+    let lexical = target.strip_prefix(base).ok().filter(|r| {
+        !r.components()
+            .any(|c| matches!(c, std::path::Component::ParentDir))
+    });
+    match lexical
+        .map(Path::to_path_buf)
+        .ok_or(())
+        .or_else(|_| t.strip_prefix(&b).map(Path::to_path_buf))
+    {
         Ok(rel) => {
             let parts: Vec<String> = rel
                 .components()

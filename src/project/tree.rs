@@ -52,9 +52,21 @@ pub struct Tree {
     index: HashMap<String, usize>,
 }
 
+/// Equal when the same sections hold the same keys in the same order; the order of the
+/// sections themselves does not matter (FluoRender looks sections up by path; XML lists them
+/// nested, INI flat).
 impl PartialEq for Tree {
     fn eq(&self, other: &Self) -> bool {
-        self.sections == other.sections
+        fn nonempty(t: &Tree) -> Vec<&Section> {
+            let mut v: Vec<&Section> = t
+                .sections
+                .iter()
+                .filter(|s| !s.entries.is_empty())
+                .collect();
+            v.sort_by(|a, b| a.path.cmp(&b.path));
+            v
+        }
+        nonempty(self) == nonempty(other)
     }
 }
 
