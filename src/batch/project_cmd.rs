@@ -83,7 +83,9 @@ fn text(d: &Value) -> String {
         d["path"].as_str().unwrap_or(""),
         d["container"].as_str().unwrap_or(""),
         d["version"]["major"],
-        d["version"]["minor"],
+        d["version"]["minor"]
+            .as_f64()
+            .map_or("?".into(), |m| format!("{m}")),
         d["volumes"].as_array().map_or(0, Vec::len),
         d["layers"].as_array().map_or(0, Vec::len),
         d["view"]["mix"].as_str().unwrap_or(""),

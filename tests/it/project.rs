@@ -294,6 +294,44 @@ fn render_and_info_commands() {
     assert!(o.status.success(), "{}", text(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["channels"], 3);
+    // An explicit view flag overrides the project (zoom 1.35 → 2.7 doubles the voxel → pixel
+    // scale); flags not given keep the project's values (obj_rot (0,180,180) flips y).
+    let m0 = j["pixel_from_voxel"][0]["matrix"]
+        .as_array()
+        .unwrap()
+        .clone();
+    let png_z = p.parent().unwrap().join("zoom.png");
+    let o = run(
+        &[
+            "--gl",
+            "osmesa",
+            "render",
+            "--project",
+            ps,
+            "-o",
+            png_z.to_str().unwrap(),
+            "--size",
+            "96x96",
+            "--sample-rate",
+            "0.1",
+            "--zoom",
+            "2.7",
+            "--json",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let jz: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mz = jz["pixel_from_voxel"][0]["matrix"]
+        .as_array()
+        .unwrap()
+        .clone();
+    let (a, b) = (m0[0].as_f64().unwrap(), mz[0].as_f64().unwrap());
+    assert!((b / a - 2.0).abs() < 1e-9, "zoom override: {a} → {b}");
+    assert!(
+        m0[5].as_f64().unwrap() > 0.0,
+        "y flipped by the legacy obj_rot fix (rows grow with y)"
+    );
     let (w, h, px) = read_png(&png);
     assert_eq!((w, h), (96, 96));
     // White background (the project's) with coloured data in the middle.
