@@ -390,6 +390,56 @@ mod tests {
     }
 
     #[test]
+    fn head_xml_keys() {
+        let x = "<?xml version=\"1.0\"?>\n<FluoRender><ver_major>2</ver_major><ver_minor>34</ver_minor>\
+<data><volume><num>1</num><_0><name>v</name><path>v.tif</path><properties>\
+<_3dgamma>0.5</_3dgamma><_3dgamma_enable>0</_3dgamma_enable><low_offset>0.1</low_offset>\
+<high_offset>0.9</high_offset><main_color_mode>2</main_color_mode><colormap>1</colormap>\
+<colormap_proj>2</colormap_proj><mode>2</mode><clip_xneg>0</clip_xneg><clip_xpos>32</clip_xpos>\
+<clip_yneg>0</clip_yneg><clip_ypos>64</clip_ypos><clip_zneg>8</clip_zneg><clip_zpos>16</clip_zpos>\
+<channel_mix_mode>2</channel_mix_mode><color>[0.5;0.25;1]</color></properties></_0></volume></data>\
+<views><num>1</num><_0><properties><channel_mix_mode>1</channel_mix_mode><obj_rot>[10;20;30]</obj_rot>\
+</properties></_0></views></FluoRender>";
+        let mut p = parse_str(x, Path::new("h.vrp")).unwrap();
+        assert_eq!(p.container, Container::Xml);
+        let v = &mut p.volumes[0];
+        assert_eq!(v.settings.gamma3d, 0.5);
+        assert_eq!(v.scene_settings().gamma3d, 1.0, "3dgamma switched off");
+        assert_eq!(v.settings.offsets, [0.1, 0.9]);
+        assert_eq!(v.settings.main_mode, ColorMode::Colormap);
+        assert_eq!((v.settings.colormap, v.settings.colormap_proj), (1, 2));
+        assert_eq!(v.settings.render_mode, RenderMode::Mip);
+        assert_eq!(v.settings.mix_override, Some(MixMode::Depth));
+        assert_eq!(v.settings.color, [0.5, 0.25, 1.0]);
+        v.dims = Some([64, 64, 32]);
+        assert_eq!(v.effective_clip(), [0.0, 0.5, 0.0, 1.0, 0.25, 0.5]);
+        assert_eq!(p.view.mix, MixMode::Layered);
+        assert_eq!(
+            p.view.camera.obj_rot,
+            [10.0, 20.0, 30.0],
+            "no legacy fix for 2.34"
+        );
+    }
+
+    #[test]
+    fn scene_edits_are_saved() {
+        let mut p = parse_str(SAMPLE_HEAD, Path::new("x.vrp")).unwrap();
+        let mut scene = p.scene_from(Vec::new(), &[None]);
+        scene.camera.scale = 3.0;
+        scene.camera.orbit(30.0, 0.0);
+        scene.mix = MixMode::Layered;
+        scene.background = [0.2, 0.3, 0.4];
+        p.update_from_scene(&scene, &[None]);
+        let q = parse_str(&p.to_xml(Path::new(".")), Path::new("x.vrp")).unwrap();
+        assert_eq!(q.view.camera.scale, 3.0);
+        assert_eq!(q.view.mix, MixMode::Layered);
+        assert_eq!(q.view.background, [0.2, 0.3, 0.4]);
+        let (a, b) = (q.view.camera.orientation, scene.camera.orientation);
+        let dot: f64 = (0..4).map(|i| a[i] * b[i]).sum();
+        assert!((dot.abs() - 1.0).abs() < 1e-9, "orientation {a:?} vs {b:?}");
+    }
+
+    #[test]
     fn bad_input() {
         assert!(matches!(
             parse_str("{\"a\": 1}", Path::new("j.vrp")),
