@@ -420,13 +420,13 @@ impl Project {
             }
             volumes.push(read_volume(&mut r, &sec, i, version));
         }
-        let view = read_view(&mut r, version, &volumes);
+        let (view, dropped_layers) = read_view(&mut r, version, &volumes);
         let mut unknown = Tree::new();
         for s in tree.sections() {
-            // Layer sections are renumbered on save: what is not mapped there is dropped
-            // (read_view warned about layers of kinds this program does not draw).
+            // Layer sections are renumbered on save when a layer was left out: then what is
+            // not mapped there is dropped (read_view warned about those layers).
             if (s.entries.is_empty() && !s.path.is_empty())
-                || s.path.starts_with("views/_0/layers/")
+                || (dropped_layers && s.path.starts_with("views/_0/layers/"))
             {
                 continue;
             }
@@ -489,7 +489,12 @@ fn read_settings(r: &mut Reader, legacy: bool) -> ProjectSettings {
         "memory settings"
     };
     let mut s = ProjectSettings {
-        mem_swap: r.bool(sec, "mem swap").unwrap_or(d.mem_swap),
+        // 2.34 names it `stream rendering`; earlier versions `mem swap`.
+        mem_swap: {
+            let stream = r.bool(sec, "stream rendering");
+            let swap = r.bool(sec, "mem swap");
+            stream.or(swap).unwrap_or(d.mem_swap)
+        },
         graphics_mem: r.f64(sec, "graphics mem").unwrap_or(d.graphics_mem),
         large_data_size: r.f64(sec, "large data size").unwrap_or(d.large_data_size),
         force_brick_size: r
@@ -518,6 +523,7 @@ fn read_settings(r: &mut Reader, legacy: bool) -> ProjectSettings {
 fn write_settings(t: &mut Tree, s: &ProjectSettings) {
     let sec = "settings";
     t.set(sec, "mouse int", (s.mouse_int as u8).to_string());
+    t.set(sec, "stream rendering", (s.mem_swap as u8).to_string());
     t.set(sec, "mem swap", (s.mem_swap as u8).to_string());
     t.set(sec, "graphics mem", fmt_f64(s.graphics_mem));
     t.set(sec, "large data size", fmt_f64(s.large_data_size));
@@ -835,7 +841,8 @@ fn write_volume(t: &mut Tree, sec: &str, v: &ProjectVolume, dir: &std::path::Pat
     }
 }
 
-fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> ProjectView {
+/// The first view, and whether layers were left out (so the layer list is renumbered).
+fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (ProjectView, bool) {
     let d = ProjectView::default();
     let nviews = r.count("views", MAX_ITEMS);
     if nviews == 0 {
@@ -845,8 +852,14 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> Project
             .iter()
             .map(|v| Layer::Volume(v.name.clone()))
             .collect();
-        return v;
+        return (v, false);
     }
+    if nviews > 1 {
+        r.warnings.push(format!(
+            "the project has {nviews} views; the first is shown, the others' keys are kept as they are"
+        ));
+    }
+    let mut dropped = false;
     let mut layers = Vec::new();
     let nl = r.count("views/0/layers", MAX_ITEMS);
     for j in 0..nl {
@@ -875,9 +888,12 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> Project
                 }));
             }
             // Meshes, annotations, mesh groups: not handled by this program.
-            _ => r.warnings.push(format!(
-                "[{sec}] is a layer of type {ty} ({name:?}); only volumes (2) and volume groups (5) are read, it is left out"
-            )),
+            _ => {
+                dropped = true;
+                r.warnings.push(format!(
+                    "[{sec}] is a layer of type {ty} ({name:?}); only volumes (2) and volume groups (5) are read, it is left out"
+                ))
+            }
         }
     }
     // Old files: [views/0/volumes] name0…
@@ -926,7 +942,7 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> Project
     if !ver.is_legacy() {
         r.raw(p, "volmethod");
     }
-    ProjectView {
+    let view = ProjectView {
         layers,
         camera: cam,
         rotation,
@@ -937,7 +953,8 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> Project
             enabled: r.bool(p, "fog").unwrap_or(false),
             intensity: r.f64(p, "fogintensity").unwrap_or(0.5),
         },
-    }
+    };
+    (view, dropped)
 }
 
 fn write_view(t: &mut Tree, v: &ProjectView) {
