@@ -71,6 +71,7 @@ pub fn describe(p: &Project) -> Value {
             "fog": p.view.fog,
             "camera": p.view.camera,
             "rotation": p.view.rotation,
+            "overlays": p.view.overlays,
         },
         "unknown_keys": p.unknown.len(),
         "warnings": p.warnings,

@@ -18,7 +18,10 @@ pub mod model;
 pub mod paths;
 pub mod tree;
 
-pub use model::{Layer, Project, ProjectGroup, ProjectSettings, ProjectView, ProjectVolume};
+pub use model::{
+    Layer, Project, ProjectGroup, ProjectSettings, ProjectView, ProjectVolume, ScaleBar,
+    ViewOverlays,
+};
 pub use tree::{Container, Tree};
 
 use crate::scene::{Group, MixMode, Scene, SceneChannel, ToneMap};

@@ -217,6 +217,54 @@ pub enum Layer {
     Group(ProjectGroup),
 }
 
+/// The scale bar of a view (`disp_scale_bar`, `sb_*`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ScaleBar {
+    /// Drawn (`disp_scale_bar`, default false).
+    pub visible: bool,
+    /// Its text drawn (`disp_scale_bar_text`, default false).
+    pub text_visible: bool,
+    /// Length in `unit` (`sb_length`, default 50).
+    pub length: f64,
+    /// Text (`sb_text`, default `50 μm`).
+    pub text: String,
+    /// Number shown (`sb_num`, default `50`).
+    pub num: String,
+    /// Unit: 0 nm, 1 µm, 2 mm (`sb_unit`, default 1).
+    pub unit: i64,
+}
+
+impl Default for ScaleBar {
+    fn default() -> Self {
+        Self {
+            visible: false,
+            text_visible: false,
+            length: 50.0,
+            text: "50 μm".into(),
+            num: "50".into(),
+            unit: 1,
+        }
+    }
+}
+
+/// What a view draws over the volumes, and its camera mode (not used by the renderer yet).
+/// Defaults: all off, camera mode 0.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ViewOverlays {
+    /// Scale bar.
+    pub scale_bar: ScaleBar,
+    /// Legend drawn (`draw_legend`, default false).
+    pub legend: bool,
+    /// Info text bit flags (`draw_info`, default 0).
+    pub info_flags: i64,
+    /// Camera centre drawn (`draw_camctr`, default false).
+    pub camera_center: bool,
+    /// Camera mode: 0 orbit, 1 free flight (`free` in v2.24, `cam mode` later; default 0).
+    pub camera_mode: i64,
+    /// Rotation centre pinned (`pin_rot_center`, default false).
+    pub pin_rotation_center: bool,
+}
+
 /// A view (`[views/0]`): its layers and properties.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ProjectView {
@@ -235,6 +283,8 @@ pub struct ProjectView {
     pub tone: ToneMap,
     /// Depth attenuation.
     pub fog: crate::scene::Fog,
+    /// Scale bar, legend, info text, camera mode.
+    pub overlays: ViewOverlays,
 }
 
 impl Default for ProjectView {
@@ -247,6 +297,7 @@ impl Default for ProjectView {
             background: [0.0; 3],
             tone: ToneMap::default(),
             fog: crate::scene::Fog::default(),
+            overlays: ViewOverlays::default(),
         }
     }
 }
@@ -942,7 +993,26 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
     if !ver.is_legacy() {
         r.raw(p, "volmethod");
     }
+    let od = ScaleBar::default();
+    let cam_mode = r.i64(p, "cam mode");
+    let free = r.i64(p, "free");
+    let overlays = ViewOverlays {
+        scale_bar: ScaleBar {
+            visible: r.bool(p, "disp_scale_bar").unwrap_or(od.visible),
+            text_visible: r.bool(p, "disp_scale_bar_text").unwrap_or(od.text_visible),
+            length: r.f64(p, "sb_length").unwrap_or(od.length),
+            text: r.string(p, "sb_text").unwrap_or(od.text),
+            num: r.string(p, "sb_num").unwrap_or(od.num),
+            unit: r.i64(p, "sb_unit").unwrap_or(od.unit),
+        },
+        legend: r.bool(p, "draw_legend").unwrap_or(false),
+        info_flags: r.i64(p, "draw_info").unwrap_or(0),
+        camera_center: r.bool(p, "draw_camctr").unwrap_or(false),
+        camera_mode: cam_mode.or(free).unwrap_or(0),
+        pin_rotation_center: r.bool(p, "pin_rot_center").unwrap_or(false),
+    };
     let view = ProjectView {
+        overlays,
         layers,
         camera: cam,
         rotation,
@@ -1013,4 +1083,17 @@ fn write_view(t: &mut Tree, v: &ProjectView) {
     t.set(p, "gamma", fmt_vec3(v.tone.gamma));
     t.set(p, "brightness", fmt_vec3(v.tone.brightness));
     t.set(p, "hdr", fmt_vec3(v.tone.hdr));
+    let o = &v.overlays;
+    t.set(p, "disp_scale_bar", b(o.scale_bar.visible));
+    t.set(p, "disp_scale_bar_text", b(o.scale_bar.text_visible));
+    t.set(p, "sb_length", fmt_f64(o.scale_bar.length));
+    t.set(p, "sb_text", o.scale_bar.text.clone());
+    t.set(p, "sb_num", o.scale_bar.num.clone());
+    t.set(p, "sb_unit", o.scale_bar.unit.to_string());
+    t.set(p, "draw_legend", b(o.legend));
+    t.set(p, "draw_info", o.info_flags.to_string());
+    t.set(p, "draw_camctr", b(o.camera_center));
+    t.set(p, "cam mode", o.camera_mode.to_string());
+    t.set(p, "free", o.camera_mode.to_string());
+    t.set(p, "pin_rot_center", b(o.pin_rotation_center));
 }

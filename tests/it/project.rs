@@ -146,9 +146,11 @@ fn sample_maps_to_the_scene() {
     assert!((c.distance() - 809.294459).abs() < 1e-3);
     // UI sections survive as unknown keys.
     assert_eq!(pr.unknown.get("movie_panel", "angle_end_text"), Some("360"));
+    assert_eq!(v.overlays.scale_bar.text, "50 μm");
+    assert_eq!(v.overlays.info_flags, 250);
     assert_eq!(
-        pr.unknown.get("views/0/properties", "sb_text"),
-        Some("50 μm")
+        pr.unknown.get("views/0/properties", "brush_size_2"),
+        Some("30")
     );
     // The scene: three 640×640×88 channels, spacing 1,1,3, one composite group.
     let l = pr.load_scene();
