@@ -21,6 +21,10 @@ pub fn normalize(name: &str) -> String {
     s
 }
 
+/// Deepest section path read (FluoRender's are 6 levels deep); deeper ones are refused so that
+/// writing them back cannot recurse without bound.
+pub const MAX_DEPTH: usize = 64;
+
 /// Joins normalized section components with `/`.
 fn join(parts: &[String]) -> String {
     parts.join("/")
@@ -371,7 +375,12 @@ pub fn parse_ini(text: &str) -> (Tree, Vec<BadLine>) {
             match rest.rfind(']') {
                 Some(end) => {
                     let name = unescape_name(&rest[..end]);
-                    section = normalize_path(&name);
+                    let norm = normalize_path(&name);
+                    if norm.split('/').count() > MAX_DEPTH {
+                        report("a section nested deeper than 64 levels");
+                        continue;
+                    }
+                    section = norm;
                     tree.section_mut(&section);
                 }
                 None => report("a section header without its closing ']'"),
@@ -447,6 +456,14 @@ pub fn parse_xml(text: &str) -> Result<Tree, XmlFault> {
             let name = k.tag_name().name().to_string();
             let has_elems = k.children().any(|c| c.is_element());
             if has_elems {
+                if path.split('/').count() >= MAX_DEPTH {
+                    let pos = doc.text_pos_at(k.range().start);
+                    return Err(XmlFault {
+                        line: pos.row,
+                        column: pos.col,
+                        message: format!("elements nested deeper than {MAX_DEPTH} levels"),
+                    });
+                }
                 let p = if path.is_empty() {
                     name
                 } else {
@@ -561,6 +578,19 @@ mod tests {
         assert_eq!(back.get("settings", "mem swap"), Some("1"));
         assert_eq!(back.get("views/0", "empty"), Some(""));
         assert_eq!(sniff(&x), Some(Container::Xml));
+    }
+
+    #[test]
+    fn deep_nesting_is_refused() {
+        let ini = format!("[{}]\nk=1\n", vec!["a"; 100].join("/"));
+        let (_, bad) = parse_ini(&ini);
+        assert_eq!(bad.len(), 1);
+        let xml = format!(
+            "<?xml version=\"1.0\"?><FluoRender>{}<k>1</k>{}</FluoRender>",
+            "<a>".repeat(100),
+            "</a>".repeat(100)
+        );
+        assert!(parse_xml(&xml).unwrap_err().message.contains("deeper"));
     }
 
     #[test]
