@@ -443,6 +443,23 @@ mod tests {
     }
 
     #[test]
+    fn camera_rotation_follows_fluorender() {
+        // FromEuler(0, 90, 0) = Ry(90); the eye sits at (−q)·(0,0,d)·q = Ry(−90)·(0,0,d) = −x.
+        let o = model::orientation_from_euler([0.0, 90.0, 0.0], None);
+        let mut c = crate::scene::Camera::fit([10, 10, 10], [1.0; 3]);
+        c.orientation = o;
+        let e = c.eye().normalize();
+        assert!((e.x + 1.0).abs() < 1e-12 && e.y.abs() < 1e-12, "{e:?}");
+        // Pitch then heading round-trips through the angles.
+        let r = [20.0, -35.0, 10.0];
+        let back = model::euler_from_orientation(model::orientation_from_euler(r, None), None);
+        assert!((0..3).all(|i| (back[i] - r[i]).abs() < 1e-9), "{back:?}");
+        let z = Some([0.0, 0.0, 0.5f64.sqrt(), 0.5f64.sqrt()]);
+        let back = model::euler_from_orientation(model::orientation_from_euler(r, z), z);
+        assert!((0..3).all(|i| (back[i] - r[i]).abs() < 1e-9), "{back:?}");
+    }
+
+    #[test]
     fn bad_input() {
         assert!(matches!(
             parse_str("{\"a\": 1}", Path::new("j.vrp")),

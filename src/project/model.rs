@@ -285,6 +285,8 @@ pub struct ProjectView {
     pub fog: crate::scene::Fog,
     /// Scale bar, legend, info text, camera mode.
     pub overlays: ViewOverlays,
+    /// HEAD's `zero_quat` (the camera's base orientation), when the file has one.
+    pub zero_quat: Option<[f64; 4]>,
 }
 
 impl Default for ProjectView {
@@ -298,6 +300,7 @@ impl Default for ProjectView {
             tone: ToneMap::default(),
             fog: crate::scene::Fog::default(),
             overlays: ViewOverlays::default(),
+            zero_quat: None,
         }
     }
 }
@@ -424,21 +427,62 @@ fn render_mode_id(m: RenderMode) -> i64 {
     }
 }
 
-/// The camera orientation for FluoRender's Euler angles (degrees; x pitch, y heading, z bank).
-pub fn orientation_from_euler(r: [f64; 3]) -> [f64; 4] {
+/// FluoRender's `Quaternion::FromEuler(rx, ry, rz)` (degrees; x pitch, y heading, z bank):
+/// `q = Ry(heading) · Rx(pitch) · Rz(bank)`, then `q_cam = q · zero_quat` (§7.3).
+fn fluo_quat(r: [f64; 3], zero: Option<[f64; 4]>) -> DQuat {
     let q = DQuat::from_euler(
-        EulerRot::YZX,
+        EulerRot::YXZ,
         r[1].to_radians(),
-        r[2].to_radians(),
         r[0].to_radians(),
+        r[2].to_radians(),
     );
+    match zero {
+        Some([x, y, z, w]) => q * DQuat::from_xyzw(x, y, z, w).normalize(),
+        None => q,
+    }
+}
+
+/// The scene camera's orientation for FluoRender's `rotation` (and `zero_quat`). FluoRender
+/// places the eye at `(−q)·(0,0,d)·q` (`−q` is the conjugate), i.e. rotated by `q⁻¹`; the scene
+/// camera rotates by its orientation, so the orientation is `q⁻¹`.
+pub fn orientation_from_euler(r: [f64; 3], zero: Option<[f64; 4]>) -> [f64; 4] {
+    let q = fluo_quat(r, zero).conjugate();
     [q.x, q.y, q.z, q.w]
 }
 
-fn euler_from_orientation(o: [f64; 4]) -> [f64; 3] {
-    let q = DQuat::from_xyzw(o[0], o[1], o[2], o[3]).normalize();
-    let (y, z, x) = q.to_euler(EulerRot::YZX);
-    [x.to_degrees(), y.to_degrees(), z.to_degrees()]
+/// The inverse of [`orientation_from_euler`]: FluoRender's `rotation` angles (degrees).
+pub fn euler_from_orientation(o: [f64; 4], zero: Option<[f64; 4]>) -> [f64; 3] {
+    let mut q = DQuat::from_xyzw(o[0], o[1], o[2], o[3])
+        .normalize()
+        .conjugate();
+    if let Some([x, y, z, w]) = zero {
+        q *= DQuat::from_xyzw(x, y, z, w).normalize().conjugate();
+    }
+    let (h, p, b) = q.to_euler(EulerRot::YXZ);
+    [p.to_degrees(), h.to_degrees(), b.to_degrees()]
+}
+
+/// Parses a quaternion `[x,y,z,w]` (FluoRender's `operator<<`) or `x y z w`.
+fn parse_quat(v: &str) -> Option<[f64; 4]> {
+    let t = v.trim();
+    let t = t
+        .strip_prefix('[')
+        .and_then(|s| s.strip_suffix(']'))
+        .unwrap_or(t);
+    let n: Vec<f64> = t
+        .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+        .filter(|p| !p.is_empty())
+        .map(str::parse::<f64>)
+        .collect::<Result<_, _>>()
+        .ok()?;
+    match n.as_slice() {
+        [x, y, z, w]
+            if n.iter().all(|c| c.is_finite()) && (x * x + y * y + z * z + w * w) > 1e-12 =>
+        {
+            Some([*x, *y, *z, *w])
+        }
+        _ => None,
+    }
 }
 
 /// Most volumes / layers a project may list (a guard against absurd `num` values).
@@ -971,7 +1015,8 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
     cam.far_clip = r.f64(p, "farclip").unwrap_or(cam.radius * 100.0);
     cam.scale = r.f64(p, "scale").filter(|x| *x > 0.0).unwrap_or(cam.scale);
     let rotation = r.vec3(p, "rotation").unwrap_or([0.0; 3]);
-    cam.orientation = orientation_from_euler(rotation);
+    let zero_quat = r.typed(p, "zero_quat", "a quaternion [x,y,z,w]", parse_quat);
+    cam.orientation = orientation_from_euler(rotation, zero_quat);
     r.raw(p, "translation"); // derived: q·(0,0,distance) (§7.3)
     r.raw(p, "centereyedist");
     if let Some(c) = r.vec3(p, "obj_center") {
@@ -1012,6 +1057,7 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
         pin_rotation_center: r.bool(p, "pin_rot_center").unwrap_or(false),
     };
     let view = ProjectView {
+        zero_quat,
         overlays,
         layers,
         camera: cam,
@@ -1068,12 +1114,15 @@ fn write_view(t: &mut Tree, v: &ProjectView) {
     t.set(p, "fogintensity", fmt_f64(v.fog.intensity));
     let eye = c.eye();
     t.set(p, "translation", fmt_vec3([eye.x, eye.y, eye.z]));
-    let rotation = if orientation_from_euler(v.rotation) == c.orientation {
+    let rotation = if orientation_from_euler(v.rotation, v.zero_quat) == c.orientation {
         v.rotation
     } else {
-        euler_from_orientation(c.orientation)
+        euler_from_orientation(c.orientation, v.zero_quat)
     };
     t.set(p, "rotation", fmt_vec3(rotation));
+    if let Some([x, y, z, w]) = v.zero_quat {
+        t.set(p, "zero_quat", format!("[{x},{y},{z},{w}]"));
+    }
     t.set(p, "centereyedist", fmt_f64(c.distance()));
     t.set(p, "radius", fmt_f64(c.radius));
     t.set(p, "scale", fmt_f64(c.scale));
