@@ -167,6 +167,11 @@ mod tests {
             r.found.as_deref(),
             Some(d.join("Data/deep/other.tif").as_path())
         );
+        // As written (here absolute; relative ones are relative to the working directory).
+        let abs = d.join("Data/deep/other.tif");
+        let r = resolve(abs.to_str().unwrap(), Path::new("/nonexistent"));
+        assert_eq!(r.found.as_deref(), Some(abs.as_path()));
+        assert_eq!(r.searched.len(), 1);
         let r = resolve("missing.tif", &d);
         assert!(r.found.is_none());
         assert_eq!(relative_to(&d.join("Data/zf.tif"), &d), "./Data/zf.tif");
