@@ -486,7 +486,7 @@ fn parse_quat(v: &str) -> Option<[f64; 4]> {
 }
 
 /// Most volumes / layers a project may list (a guard against absurd `num` values).
-const MAX_ITEMS: usize = 100_000;
+const MAX_ITEMS: usize = 10_000;
 
 impl Project {
     /// Maps a parsed tree. `file` is where it came from; nothing is read from disk here.
@@ -505,15 +505,20 @@ impl Project {
         let settings = read_settings(&mut r, legacy);
         let nvol = r.count("data/volume", MAX_ITEMS);
         let mut volumes = Vec::with_capacity(nvol.min(1024));
+        let mut absent = Vec::new();
         for i in 0..nvol {
             let sec = format!("data/volume/{i}");
             if !tree.has_section(&sec) {
-                r.warnings.push(format!(
-                    "[data/volume] lists {nvol} volumes but [{sec}] is missing"
-                ));
+                absent.push(i);
                 continue;
             }
             volumes.push(read_volume(&mut r, &sec, i, version));
+        }
+        if let Some(first) = absent.first() {
+            r.warnings.push(format!(
+                "[data/volume] lists {nvol} volumes but {} of their sections are missing (first [data/volume/{first}]); the others are read",
+                absent.len()
+            ));
         }
         let (view, dropped_layers) = read_view(&mut r, version, &volumes);
         let mut unknown = Tree::new();
