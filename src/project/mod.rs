@@ -246,6 +246,11 @@ impl Project {
             }
         }
         let scene = self.scene_from(channels, &channel_of_volume);
+        if !self.view.camera_given && !scene.channels.is_empty() {
+            // Keep the fitted camera, so a save writes what was shown.
+            self.view.camera = scene.camera.clone();
+            self.view.camera_given = true;
+        }
         LoadedScene {
             scene,
             channel_of_volume,
@@ -288,12 +293,22 @@ impl Project {
                 }),
             }
         }
+        let mut camera = self.view.camera.clone();
+        if !self.view.camera_given {
+            if let Some(c) = channels.first() {
+                let fit = crate::scene::Camera::fit(c.source.dims(), c.source.spacing());
+                camera.radius = fit.radius;
+                camera.obj_center = fit.obj_center;
+                camera.near_clip = fit.near_clip;
+                camera.far_clip = fit.far_clip;
+            }
+        }
         Scene {
             channels,
             groups,
             mix: self.view.mix,
             background: self.view.background,
-            camera: self.view.camera.clone(),
+            camera,
             tone: self.view.tone,
             fog: self.view.fog,
         }

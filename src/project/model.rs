@@ -287,6 +287,9 @@ pub struct ProjectView {
     pub overlays: ViewOverlays,
     /// HEAD's `zero_quat` (the camera's base orientation), when the file has one.
     pub zero_quat: Option<[f64; 4]>,
+    /// Whether the file gave the scene radius and rotation centre; when not, the scene's
+    /// camera is fitted to the first volume (FluoRender's `InitView`).
+    pub camera_given: bool,
 }
 
 impl Default for ProjectView {
@@ -301,6 +304,7 @@ impl Default for ProjectView {
             fog: crate::scene::Fog::default(),
             overlays: ViewOverlays::default(),
             zero_quat: None,
+            camera_given: false,
         }
     }
 }
@@ -1012,10 +1016,8 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
         .f64(p, "aov")
         .filter(|a| *a > 0.0 && *a < 180.0)
         .unwrap_or(cam.aov);
-    cam.radius = r
-        .f64(p, "radius")
-        .filter(|x| *x > 0.0)
-        .unwrap_or(cam.radius);
+    let radius = r.f64(p, "radius").filter(|x| *x > 0.0);
+    cam.radius = radius.unwrap_or(cam.radius);
     cam.near_clip = r.f64(p, "nearclip").unwrap_or(cam.radius / 1000.0);
     cam.far_clip = r.f64(p, "farclip").unwrap_or(cam.radius * 100.0);
     cam.scale = r.f64(p, "scale").filter(|x| *x > 0.0).unwrap_or(cam.scale);
@@ -1024,7 +1026,8 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
     cam.orientation = orientation_from_euler(rotation, zero_quat);
     r.raw(p, "translation"); // derived: q·(0,0,distance) (§7.3)
     r.raw(p, "centereyedist");
-    if let Some(c) = r.vec3(p, "obj_center") {
+    let center = r.vec3(p, "obj_center");
+    if let Some(c) = center {
         cam.obj_center = c;
     }
     cam.obj_trans = r.vec3(p, "obj_trans").unwrap_or([0.0; 3]);
@@ -1062,6 +1065,7 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
         pin_rotation_center: r.bool(p, "pin_rot_center").unwrap_or(false),
     };
     let view = ProjectView {
+        camera_given: radius.is_some() && center.is_some(),
         zero_quat,
         overlays,
         layers,
@@ -1110,8 +1114,6 @@ fn write_view(t: &mut Tree, v: &ProjectView) {
     let c = &v.camera;
     t.set(p, "persp", b(c.perspective));
     t.set(p, "aov", fmt_f64(c.aov));
-    t.set(p, "nearclip", fmt_f64(c.near_clip));
-    t.set(p, "farclip", fmt_f64(c.far_clip));
     t.set(p, "backgroundcolor", fmt_vec3(v.background));
     t.set(p, "channel_mix_mode", v.mix.id().to_string());
     t.set(p, "volmethod", v.mix.id().to_string());
@@ -1129,9 +1131,14 @@ fn write_view(t: &mut Tree, v: &ProjectView) {
         t.set(p, "zero_quat", format!("[{x},{y},{z},{w}]"));
     }
     t.set(p, "centereyedist", fmt_f64(c.distance()));
-    t.set(p, "radius", fmt_f64(c.radius));
     t.set(p, "scale", fmt_f64(c.scale));
-    t.set(p, "obj_center", fmt_vec3(c.obj_center));
+    if v.camera_given {
+        // Otherwise the scene fits them to the data when it is loaded (InitView).
+        t.set(p, "radius", fmt_f64(c.radius));
+        t.set(p, "obj_center", fmt_vec3(c.obj_center));
+        t.set(p, "nearclip", fmt_f64(c.near_clip));
+        t.set(p, "farclip", fmt_f64(c.far_clip));
+    }
     t.set(p, "obj_trans", fmt_vec3(c.obj_trans));
     t.set(p, "obj_rot", fmt_vec3(c.obj_rot));
     t.set(p, "gamma", fmt_vec3(v.tone.gamma));
