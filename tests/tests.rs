@@ -13,6 +13,14 @@ mod support;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/io_bad.rs"]
+mod io_bad;
+#[path = "it/io_cli.rs"]
+mod io_cli;
+#[path = "it/io_lazy.rs"]
+mod io_lazy;
+#[path = "it/io_nrrd.rs"]
+mod io_nrrd;
 #[path = "it/io_real.rs"]
 mod io_real;
 #[path = "it/io_roundtrip.rs"]

@@ -50,6 +50,7 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
             Compress::Lzw => Compression::Lzw,
             Compress::Deflate => Compression::Deflate,
         },
+        bigtiff: None,
     };
     let start = std::time::Instant::now();
     let mut get = |c: usize, t: usize| -> Result<Cow<'_, crate::volume::Volume>, io::Fault> {
@@ -68,8 +69,10 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
         &mut get,
         opts,
     )?;
+    let peak = io::bench::peak_rss_bytes()
+        .map_or("?".to_string(), |b| format!("{:.1}", b as f64 / 1048576.0));
     eprintln!(
-        "fluorender convert: {} → {}: {} channel(s) × {} time point(s) of {}×{}×{} {:?} in {} ms",
+        "fluorender convert: {} → {}: {} channel(s) × {} time point(s) of {}×{}×{} {:?} in {} ms, peak memory {peak} MiB",
         args.input.display(),
         args.output.display(),
         channels.len(),

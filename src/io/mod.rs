@@ -177,7 +177,10 @@ impl Default for Limits {
 impl Limits {
     /// Checks a channel of `dims` × `st` fits; returns the voxel count.
     pub fn check_voxels(&self, dims: [u32; 3], st: SampleType) -> Result<usize, Fault> {
-        let n = dims.iter().map(|&d| d as u64).product::<u64>();
+        let n = dims
+            .iter()
+            .try_fold(1u64, |a, &d| a.checked_mul(d as u64))
+            .unwrap_or(u64::MAX);
         let need = n.saturating_mul(st.bytes() as u64);
         if need > self.max_bytes || n > usize::MAX as u64 / 8 {
             return Err(Fault::TooLarge {
@@ -523,17 +526,25 @@ impl Dataset {
             .read(c, t, &self.settings.limits, &progress)
             .map_err(|f| f.at(&path))?;
         progress.finish();
-        let mut vol =
-            Volume::new(ch.name.clone(), ch.dims, voxels).map_err(|e| IoError::Invalid {
-                path: path.clone(),
-                reason: e.to_string(),
-            })?;
-        vol.spacing = ch.spacing;
-        vol.unit = ch.unit.clone();
-        if let Some(m) = self.header_max {
-            vol.max_value = m;
+        let want = ch.dims.iter().map(|&d| d as usize).product::<usize>();
+        if voxels.len() != want {
+            return Err(IoError::Invalid {
+                path,
+                reason: format!("read {} voxels for dims {:?}", voxels.len(), ch.dims),
+            });
         }
-        Ok(vol)
+        // The header's max_value (8-bit, ImageJ max=) spares the scan.
+        let max_value = self
+            .header_max
+            .unwrap_or_else(|| crate::volume::default_max_value(&voxels));
+        Ok(Volume {
+            name: ch.name.clone(),
+            dims: ch.dims,
+            spacing: ch.spacing,
+            unit: ch.unit.clone(),
+            voxels,
+            max_value,
+        })
     }
 
     fn source_of(&self, t: usize) -> PathBuf {
@@ -709,12 +720,16 @@ pub fn side_file(
 
 /// Reads channel `channel` (default 0) at time `time` (default 0) of any readable file, with
 /// FluoRender's name, spacing, unit and `max_value`.
+///
+/// For a file of a `_T` time sequence the default time point is that file's own.
 pub fn read_volume(
     path: &Path,
     channel: Option<usize>,
     time: Option<usize>,
 ) -> Result<Volume, IoError> {
-    open(path)?.read(channel.unwrap_or(0), time.unwrap_or(0))
+    let ds = open(path)?;
+    let t = time.unwrap_or_else(|| ds.info.sequence.iter().position(|p| p == path).unwrap_or(0));
+    ds.read(channel.unwrap_or(0), t)
 }
 
 fn writable(path: &Path) -> Result<&'static str, IoError> {
@@ -728,7 +743,7 @@ fn writable(path: &Path) -> Result<&'static str, IoError> {
 }
 
 /// Writes one volume, by extension: `.tif/.tiff` (ImageJ TIFF with spacing and unit),
-/// `.nrrd/.nhdr` (NRRD, attached raw data).
+/// `.nrrd` (NRRD, attached raw data), `.nhdr` (detached header + `<stem>.raw`).
 pub fn write_volume(path: &Path, vol: &Volume) -> Result<(), IoError> {
     write_channels(path, &[vol], WriteOptions::default())
 }
@@ -740,6 +755,8 @@ pub struct WriteOptions {
     pub gzip: bool,
     /// TIFF strip compression.
     pub tiff_compression: tiff::write::Compression,
+    /// Force BigTIFF on or off (`None`: only past 4 GiB).
+    pub bigtiff: Option<bool>,
 }
 
 /// Writes volumes of the same dims and sample type as the channels of one file (TIFF:
@@ -822,6 +839,7 @@ pub fn write_streamed<'a>(
             spacing,
             unit: unit.to_string(),
             compression: opts.tiff_compression,
+            bigtiff: opts.bigtiff,
         };
         tiff::write::write(path, &plan, |c, t, w| {
             let v = get(c, t)?;
@@ -930,6 +948,7 @@ pub fn write_mask(path: &Path, m: &Mask, spacing: [f64; 3]) -> Result<(), IoErro
                 spacing,
                 unit: String::new(),
                 compression: tiff::write::Compression::None,
+                bigtiff: None,
             };
             tiff::write::write(path, &plan, |_, _, w| {
                 w.write_all(&m.data).map_err(Fault::Io)?;
@@ -999,6 +1018,7 @@ pub fn write_labels(path: &Path, l: &LabelVolume) -> Result<(), IoError> {
                 spacing: l.spacing,
                 unit: String::new(),
                 compression: tiff::write::Compression::None,
+                bigtiff: None,
             };
             tiff::write::write(path, &plan, |_, _, w| {
                 tiff::write::put_le(w, &l.labels, |x| x.swap_bytes()).map_err(Fault::Io)?;

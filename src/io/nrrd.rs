@@ -200,7 +200,9 @@ impl NrrdHeader {
 
     /// Values in the array.
     pub fn values(&self) -> u64 {
-        self.sizes.iter().map(|&s| s as u64).product()
+        self.sizes
+            .iter()
+            .fold(1u64, |a, &s| a.saturating_mul(s as u64))
     }
 }
 
@@ -463,7 +465,25 @@ pub fn read_header(path: &Path) -> Result<NrrdHeader, Fault> {
         byte_skip,
         content: get("content").map(str::to_string),
     };
-    // Raw data must be in the file: checked now so nothing is allocated for a lie.
+    // Raw data must be in the file, and gzip data could expand to the sizes (Deflate expands
+    // at most ~1032×): checked now so nothing is allocated for a lie.
+    if h.encoding == Encoding::Gzip && h.byte_skip == 0 {
+        let len = if h.data_path == path {
+            file_len.saturating_sub(h.data_offset)
+        } else {
+            std::fs::metadata(&h.data_path)
+                .map_err(|e| {
+                    Fault::Invalid(format!("NRRD data file {}: {e}", h.data_path.display()))
+                })?
+                .len()
+        };
+        let need = h.values().saturating_mul(h.scalar.bytes() as u64);
+        if len.saturating_mul(1100).saturating_add(4096) < need {
+            return Err(Fault::Truncated(format!(
+                "NRRD sizes need {need} bytes, {len} gzip bytes cannot hold them"
+            )));
+        }
+    }
     if h.encoding == Encoding::Raw {
         let len = if h.data_path == path {
             file_len
@@ -507,7 +527,8 @@ pub enum Out {
 }
 
 fn open_stream(h: &NrrdHeader) -> Result<Box<dyn Read>, Fault> {
-    let mut f = std::fs::File::open(&h.data_path).map_err(Fault::Io)?;
+    let mut f = std::fs::File::open(&h.data_path)
+        .map_err(|e| Fault::Invalid(format!("NRRD data file {}: {e}", h.data_path.display())))?;
     let len = f.metadata().map_err(Fault::Io)?.len();
     let mut start = h.data_offset;
     let need = h.values() * h.scalar.bytes() as u64;
@@ -596,13 +617,12 @@ impl NrrdReader {
     ) -> Result<Out, Fault> {
         let h = &self.header;
         let dims = h.dims();
-        let n = dims.iter().map(|&d| d as usize).product::<usize>();
         let st = match want {
             Want::Vox => h.scalar.sample_type(),
             Want::Mask => SampleType::U8,
             Want::Labels => SampleType::F32,
         };
-        limits.check_voxels(dims, st)?;
+        let n = limits.check_voxels(dims, st)?;
         let nc = h.channels();
         if c >= nc {
             return Err(Fault::NoChannel(c, nc));
@@ -622,7 +642,10 @@ impl NrrdReader {
                 }
             }
         };
-        let mut sink = Sink::new(want, h.scalar, n)?;
+        // Compressed and text data grow the output as values arrive, so a header claiming more
+        // than the stream holds allocates only what the stream yields.
+        let grow = h.encoding != Encoding::Raw;
+        let mut sink = Sink::new(want, h.scalar, if grow { 0 } else { n })?;
         let es = h.scalar.bytes();
         let mut r = open_stream(h)?;
         if h.encoding == Encoding::Ascii {
@@ -644,6 +667,7 @@ impl NrrdReader {
                     let v: f64 = tok.parse().map_err(|_| {
                         Fault::Invalid(format!("NRRD ascii data: {tok:?} is not a number"))
                     })?;
+                    sink.ensure(idx + 1);
                     sink.put_value(idx, v);
                     idx += 1;
                 }
@@ -670,6 +694,7 @@ impl NrrdReader {
             // The last element of a strided run needs only its own bytes.
             let bytes = ((vals - 1) * stride + 1) * es;
             r.read_exact(&mut buf[..bytes]).map_err(stream_err)?;
+            sink.ensure(idx + vals);
             sink.put_bytes(idx, &buf[..bytes], stride, h.le);
             idx += vals;
             progress.inc((vals * es) as u64);
@@ -682,7 +707,13 @@ impl NrrdReader {
         }
         let last = match h.channel_axis {
             None => true,
-            Some(0) => true,
+            Some(0) => {
+                // Skip the other channels' values after the last one read.
+                let rest = ((nc - 1 - c) * es) as u64;
+                std::io::copy(&mut (&mut r).take(rest), &mut std::io::sink())
+                    .map_err(stream_err)?;
+                true
+            }
             Some(_) => c + 1 == nc,
         };
         if last && h.byte_skip == 0 && matches!(h.encoding, Encoding::Gzip | Encoding::Bzip2) {
@@ -761,6 +792,17 @@ impl Sink {
                 SampleType::F32 => Sink::F32(vec![0.0; n], s),
             },
         })
+    }
+
+    /// Makes room for `len` values (amortized growth).
+    fn ensure(&mut self, len: usize) {
+        match self {
+            Sink::U8(o, _) if o.len() < len => o.resize(len, 0),
+            Sink::U16(o, _) if o.len() < len => o.resize(len, 0),
+            Sink::F32(o, _) if o.len() < len => o.resize(len, 0.0),
+            Sink::U32(o, _) if o.len() < len => o.resize(len, 0),
+            _ => {}
+        }
     }
 
     fn put_value(&mut self, i: usize, v: f64) {
@@ -853,7 +895,7 @@ pub struct NrrdPlan {
     pub encoding: Encoding,
 }
 
-/// Writes a NRRD (attached data, little-endian); `block(c, w)` writes channel `c`'s samples as
+/// Writes a NRRD (little-endian; attached data, or for `.nhdr` a detached `<stem>.raw[.gz]`); `block(c, w)` writes channel `c`'s samples as
 /// little-endian bytes. Channels go on a 4th axis (`kinds: … list`).
 pub fn write(
     path: &Path,
@@ -897,15 +939,27 @@ pub fn write(
         head += &format!("units: {u} {u} {u}{}\n", if four { " \"\"" } else { "" });
     }
     head += "endian: little\n";
-    head += &format!(
-        "encoding: {}\n\n",
-        if plan.encoding == Encoding::Gzip {
-            "gzip"
-        } else {
-            "raw"
-        }
-    );
-    out.write_all(head.as_bytes()).map_err(Fault::Io)?;
+    let gzip = plan.encoding == Encoding::Gzip;
+    head += &format!("encoding: {}\n", if gzip { "gzip" } else { "raw" });
+    // A `.nhdr` is a detached header: the data go to `<stem>.raw[.gz]` beside it.
+    let detached = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("nhdr"));
+    if detached {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let name = format!("{stem}.raw{}", if gzip { ".gz" } else { "" });
+        head += &format!("data file: {name}\n");
+        out.write_all(head.as_bytes()).map_err(Fault::Io)?;
+        out.flush().map_err(Fault::Io)?;
+        let data = std::fs::File::create(path.with_file_name(&name)).map_err(Fault::Io)?;
+        out = std::io::BufWriter::with_capacity(1 << 20, data);
+    } else {
+        head += "\n";
+        out.write_all(head.as_bytes()).map_err(Fault::Io)?;
+    }
     if plan.encoding == Encoding::Gzip {
         let mut gz = flate2::write::GzEncoder::new(out, flate2::Compression::new(6));
         for c in 0..plan.channels.max(1) {

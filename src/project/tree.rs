@@ -9,13 +9,21 @@
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
-/// FluoRender's `NormalizeKey`: spaces become `_`; a name starting with a digit gets a `_` prefix.
+/// FluoRender's `NormalizeKey` (spaces become `_`; a name starting with a digit gets a `_`
+/// prefix), made XML-safe: characters outside `[A-Za-z0-9_.-]` also become `_`, and a name
+/// starting with `-` or `.` is prefixed too. FluoRender's own names only change by the first rule.
 pub fn normalize(name: &str) -> String {
     let mut s: String = name
         .chars()
-        .map(|c| if c.is_whitespace() { '_' } else { c })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
-    if s.starts_with(|c: char| c.is_ascii_digit()) {
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '.') {
         s.insert(0, '_');
     }
     s
@@ -157,47 +165,42 @@ impl Tree {
         #[derive(Default)]
         struct Node {
             name: String,
-            text: Option<String>,
-            children: Vec<Node>,
+            keys: Vec<(String, String)>,
+            sections: Vec<Node>,
         }
         impl Node {
             fn child(&mut self, name: &str) -> &mut Node {
-                let i = match self
-                    .children
-                    .iter()
-                    .position(|c| c.name == name && c.text.is_none())
-                {
+                let i = match self.sections.iter().position(|c| c.name == name) {
                     Some(i) => i,
                     None => {
-                        self.children.push(Node {
+                        self.sections.push(Node {
                             name: name.to_string(),
                             ..Node::default()
                         });
-                        self.children.len() - 1
+                        self.sections.len() - 1
                     }
                 };
-                &mut self.children[i]
+                &mut self.sections[i]
             }
+            // Keys first, then sub-sections: the same text whatever order the sections came in.
             fn write(&self, out: &mut String, depth: usize) {
                 let pad = "  ".repeat(depth);
-                match &self.text {
-                    Some(t) if t.is_empty() => {
-                        let _ = writeln!(out, "{pad}<{}/>", self.name);
-                    }
-                    Some(t) => {
-                        let _ = writeln!(out, "{pad}<{0}>{1}</{0}>", self.name, escape(t));
-                    }
-                    None if self.children.is_empty() => {
-                        let _ = writeln!(out, "{pad}<{}/>", self.name);
-                    }
-                    None => {
-                        let _ = writeln!(out, "{pad}<{}>", self.name);
-                        for c in &self.children {
-                            c.write(out, depth + 1);
-                        }
-                        let _ = writeln!(out, "{pad}</{}>", self.name);
+                if self.keys.is_empty() && self.sections.is_empty() {
+                    let _ = writeln!(out, "{pad}<{}/>", self.name);
+                    return;
+                }
+                let _ = writeln!(out, "{pad}<{}>", self.name);
+                for (k, v) in &self.keys {
+                    if v.is_empty() {
+                        let _ = writeln!(out, "{pad}  <{k}/>");
+                    } else {
+                        let _ = writeln!(out, "{pad}  <{k}>{}</{k}>", escape(v));
                     }
                 }
+                for c in &self.sections {
+                    c.write(out, depth + 1);
+                }
+                let _ = writeln!(out, "{pad}</{}>", self.name);
             }
         }
         let mut root = Node {
@@ -205,16 +208,15 @@ impl Tree {
             ..Node::default()
         };
         for s in &self.sections {
+            if s.entries.is_empty() {
+                continue;
+            }
             let mut n = &mut root;
             for part in s.path.split('/').filter(|p| !p.is_empty()) {
                 n = n.child(&xml_name(part));
             }
             for (k, v) in &s.entries {
-                n.children.push(Node {
-                    name: xml_name(k),
-                    text: Some(v.clone()),
-                    children: Vec::new(),
-                });
+                n.keys.push((xml_name(k), v.clone()));
             }
         }
         let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
@@ -250,6 +252,8 @@ fn escape(t: &str) -> String {
             '<' => s.push_str("&lt;"),
             '>' => s.push_str("&gt;"),
             '"' => s.push_str("&quot;"),
+            // XML parsers turn a bare CR into LF; a character reference keeps it.
+            '\r' => s.push_str("&#13;"),
             c if (c as u32) < 0x20 && c != '\t' && c != '\n' && c != '\r' => {}
             c => s.push(c),
         }
@@ -453,7 +457,7 @@ pub fn parse_xml(text: &str) -> Result<Tree, XmlFault> {
         // Children are pushed in reverse so they are visited in document order.
         let mut sub = Vec::new();
         for k in &kids {
-            let name = k.tag_name().name().to_string();
+            let name = normalize(k.tag_name().name());
             let has_elems = k.children().any(|c| c.is_element());
             if has_elems {
                 if path.split('/').count() >= MAX_DEPTH {
