@@ -474,6 +474,25 @@ mod tests {
         assert!((0..3).all(|i| (back[i] - r[i]).abs() < 1e-9), "{back:?}");
     }
 
+    /// Saving, reading back and saving again gives the same text.
+    fn assert_stable(text: &str) {
+        let p = parse_str(text, Path::new("s.vrp")).unwrap();
+        let xml = p.to_xml(Path::new("."));
+        let q = parse_str(&xml, Path::new("s.vrp")).unwrap();
+        assert_eq!(q.to_xml(Path::new(".")), xml);
+    }
+
+    #[test]
+    fn second_save_is_identical() {
+        // Fuzz finding: view properties without `[views] num` were left unmapped on the first
+        // read but mapped on the second.
+        assert_stable(
+            "ver_major=2\n[views/0/properties]\nradius=452.548\nobj_center=320 320 132\n",
+        );
+        assert_stable(SAMPLE_HEAD);
+        assert_stable("ver_major=2\n[x/y]\nk=1\n[x]\nj=2\nq=a\rb\n[a\\ b]\n\u{e9}=1\n\u{e8}=2\n");
+    }
+
     #[test]
     fn bad_input() {
         assert!(matches!(

@@ -948,16 +948,9 @@ fn write_volume(t: &mut Tree, sec: &str, v: &ProjectVolume, dir: &std::path::Pat
 /// The first view, and whether layers were left out (so the layer list is renumbered).
 fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (ProjectView, bool) {
     let d = ProjectView::default();
+    // The first view is read even when `[views] num` is absent (this program always writes
+    // one), so a re-read project maps the same keys.
     let nviews = r.count("views", MAX_ITEMS);
-    if nviews == 0 {
-        // No view: every volume as its own layer.
-        let mut v = d;
-        v.layers = volumes
-            .iter()
-            .map(|v| Layer::Volume(v.name.clone()))
-            .collect();
-        return (v, false);
-    }
     if nviews > 1 {
         r.warnings.push(format!(
             "the project has {nviews} views; the first is shown, the others' keys are kept as they are"
@@ -1008,6 +1001,13 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
                 layers.push(Layer::Volume(nm));
             }
         }
+    }
+    if layers.is_empty() && nl == 0 {
+        // No layer list: every volume is its own layer.
+        layers = volumes
+            .iter()
+            .map(|v| Layer::Volume(v.name.clone()))
+            .collect();
     }
     let p = "views/0/properties";
     let mut cam = d.camera.clone();
