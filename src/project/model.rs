@@ -1002,8 +1002,10 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
             }
         }
     }
-    if layers.is_empty() && nl == 0 {
-        // No layer list: every volume is its own layer.
+    let has_list = r.tree.get("views/0/layers", "num").is_some()
+        || r.tree.get("views/0/volumes", "num").is_some();
+    if !has_list {
+        // No layer list at all: every volume is its own layer.
         layers = volumes
             .iter()
             .map(|v| Layer::Volume(v.name.clone()))
