@@ -490,6 +490,8 @@ mod tests {
             "ver_major=2\n[views/0/properties]\nradius=452.548\nobj_center=320 320 132\n",
         );
         assert_stable(SAMPLE_HEAD);
+        // A value of control characters only (dropped in XML).
+        assert_stable("ver_major=2\n[x]\nk=\u{10}\n");
         // A layer list whose only layer is of an unread type stays empty.
         assert_stable("ver_major=2\n[data/volume]\nnum=1\n[data/volume/0]\nname=a\n[views/0/layers]\nnum=1\n[views/0/layers/0]\ntype=9\n");
         assert_stable("ver_major=2\n[x/y]\nk=1\n[x]\nj=2\nq=a\rb\n[a\\ b]\n\u{e9}=1\n\u{e8}=2\n");

@@ -191,10 +191,11 @@ impl Tree {
                 }
                 let _ = writeln!(out, "{pad}<{}>", self.name);
                 for (k, v) in &self.keys {
-                    if v.is_empty() {
+                    let e = escape(v);
+                    if e.is_empty() {
                         let _ = writeln!(out, "{pad}  <{k}/>");
                     } else {
-                        let _ = writeln!(out, "{pad}  <{k}>{}</{k}>", escape(v));
+                        let _ = writeln!(out, "{pad}  <{k}>{e}</{k}>");
                     }
                 }
                 for c in &self.sections {
