@@ -490,6 +490,10 @@ mod tests {
             "ver_major=2\n[views/0/properties]\nradius=452.548\nobj_center=320 320 132\n",
         );
         assert_stable(SAMPLE_HEAD);
+        // HEAD keys in a legacy file.
+        assert_stable("ver_major=2\nver_minor=24\n[data/volume]\nnum=1\n[data/volume/0/properties]\nchannel_mix_mode=1\nluminance=0.5\n[views/0/properties]\nchannel_mix_mode=2\n");
+        // Sibling sections in file order; a radius without a centre.
+        assert_stable("ver_major=2\n[data/volume]\nnum=0\n[data/volume2/0]\nk=1\n[data/mesh]\nnum=0\n[views/0/properties]\nradius=400\naov=45\n");
         // A value of control characters only (dropped in XML).
         assert_stable("ver_major=2\n[x]\nk=\u{10}\n");
         // A layer list whose only layer is of an unread type stays empty.

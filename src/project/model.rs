@@ -287,7 +287,7 @@ pub struct ProjectView {
     pub overlays: ViewOverlays,
     /// HEAD's `zero_quat` (the camera's base orientation), when the file has one.
     pub zero_quat: Option<[f64; 4]>,
-    /// Whether the file gave the scene radius and rotation centre; when not, the scene's
+    /// Whether the file gave the scene radius or rotation centre; when neither, the scene's
     /// camera is fitted to the first volume (FluoRender's `InitView`).
     pub camera_given: bool,
 }
@@ -773,6 +773,22 @@ fn read_volume(r: &mut Reader, sec: &str, index: usize, ver: Version) -> Project
         if r.i64(&p, "depth_ovrd") == Some(2) {
             s.mix_override = Some(MixMode::Depth);
         }
+        // HEAD keys have no place in a legacy file; consumed so a re-read maps the same keys.
+        for k in [
+            "main color mode",
+            "mask color mode",
+            "boundary low",
+            "boundary high",
+            "boundary max",
+            "low offset",
+            "high offset",
+            "luminance",
+            "shading_strength",
+            "shading_shine",
+            "channel_mix_mode",
+        ] {
+            r.raw(&p, k);
+        }
     } else {
         if let Some(m) = r.i64(&p, "mode") {
             s.render_mode = if m == 2 {
@@ -1045,9 +1061,9 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
         r.i64(p, "channel_mix_mode")
             .or_else(|| r.i64(p, "volmethod"))
     };
-    if !ver.is_legacy() {
-        r.raw(p, "volmethod");
-    }
+    // Whichever of the two keys was not used is consumed too (see read_volume).
+    r.raw(p, "volmethod");
+    r.raw(p, "channel_mix_mode");
     let od = ScaleBar::default();
     let cam_mode = r.i64(p, "cam mode");
     let free = r.i64(p, "free");
@@ -1067,7 +1083,7 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
         pin_rotation_center: r.bool(p, "pin_rot_center").unwrap_or(false),
     };
     let view = ProjectView {
-        camera_given: radius.is_some() && center.is_some(),
+        camera_given: radius.is_some() || center.is_some(),
         zero_quat,
         overlays,
         layers,

@@ -454,6 +454,9 @@ pub fn parse_xml(text: &str) -> Result<Tree, XmlFault> {
     // Iterative walk: (element, its section path).
     let mut stack: Vec<(roxmltree::Node, String)> = vec![(doc.root_element(), String::new())];
     while let Some((node, path)) = stack.pop() {
+        // Registered when visited (depth first, document order), so rebuilding the XML from
+        // the tree lists sibling sections in the order they had.
+        tree.section_mut(&path);
         let kids: Vec<roxmltree::Node> = node.children().filter(|c| c.is_element()).collect();
         // Children are pushed in reverse so they are visited in document order.
         let mut sub = Vec::new();
@@ -474,7 +477,6 @@ pub fn parse_xml(text: &str) -> Result<Tree, XmlFault> {
                 } else {
                     format!("{path}/{name}")
                 };
-                tree.section_mut(&p);
                 sub.push((*k, p));
             } else {
                 let value = k.text().unwrap_or("").to_string();
