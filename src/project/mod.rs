@@ -494,6 +494,9 @@ mod tests {
         assert_stable("ver_major=2\nver_minor=24\n[data/volume]\nnum=1\n[data/volume/0/properties]\nchannel_mix_mode=1\nluminance=0.5\n[views/0/properties]\nchannel_mix_mode=2\n");
         // Sibling sections in file order; a radius without a centre.
         assert_stable("ver_major=2\n[data/volume]\nnum=0\n[data/volume2/0]\nk=1\n[data/mesh]\nnum=0\n[views/0/properties]\nradius=400\naov=45\n");
+        // A volume known only by its properties section; an absent volume in the middle.
+        assert_stable("ver_major=2\n[data/volume]\nnum=3\n[data/volume/0]\nname=a\nx=1\n[data/volume/1/properties]\nres=1 1 3\nq=2\n");
+        assert_stable("ver_major=2\n[data/volume]\nnum=3\n[data/volume/0]\nname=a\nx=1\n[data/volume/2]\nname=c\ny=1\n");
         // A value of control characters only (dropped in XML).
         assert_stable("ver_major=2\n[x]\nk=\u{10}\n");
         // A layer list whose only layer is of an unread type stays empty.

@@ -527,10 +527,11 @@ impl Project {
         let (view, dropped_layers) = read_view(&mut r, version, &volumes);
         let mut unknown = Tree::new();
         for s in tree.sections() {
-            // Layer sections are renumbered on save when a layer was left out: then what is
-            // not mapped there is dropped (read_view warned about those layers).
+            // Layer and volume sections are renumbered on save when one was left out: then
+            // what is not mapped there is dropped (a warning said so).
             if (s.entries.is_empty() && !s.path.is_empty())
                 || (dropped_layers && s.path.starts_with("views/_0/layers/"))
+                || (!absent.is_empty() && s.path.starts_with("data/volume/"))
             {
                 continue;
             }

@@ -62,6 +62,9 @@ pub struct Section {
 pub struct Tree {
     sections: Vec<Section>,
     index: HashMap<String, usize>,
+    /// Every proper ancestor path of a section (a group exists when a sub-group does, as in
+    /// wxFileConfig).
+    ancestors: std::collections::HashSet<String>,
 }
 
 /// Equal when the same sections hold the same keys in the same order; the order of the
@@ -113,6 +116,13 @@ impl Tree {
                 });
                 self.index
                     .insert(norm_path.to_string(), self.sections.len() - 1);
+                let mut p = norm_path;
+                while let Some(cut) = p.rfind('/') {
+                    p = &p[..cut];
+                    if !self.ancestors.insert(p.to_string()) {
+                        break;
+                    }
+                }
                 self.sections.len() - 1
             }
         };
@@ -154,9 +164,10 @@ impl Tree {
             .map(|(_, v)| v.as_str())
     }
 
-    /// Whether a section exists.
+    /// Whether a section exists, itself or through a sub-section.
     pub fn has_section(&self, section: &str) -> bool {
-        self.index.contains_key(&normalize_path(section))
+        let p = normalize_path(section);
+        self.index.contains_key(&p) || self.ancestors.contains(&p)
     }
 
     /// Writes the tree as FluoRender 2.34 XML (`<?xml …?>`, root `<FluoRender>`, one element per
