@@ -71,10 +71,25 @@ pub enum Command {
     Doctor(DoctorArgs),
     /// Render to an image file.
     Render(RenderArgs),
+    /// Run benchmarks and write results.json, SVG charts and index.html.
+    Bench(BenchArgs),
     /// Describe volume files: format, dims, channels, time points, sample type, spacing, value range.
     Info(InfoArgs),
     /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
     Convert(ConvertArgs),
+    /// Filter one channel with an OpenCL kernel in FluoRender's kernel_main form (--kernel) or
+    /// a built-in filter (--builtin) and write the result.
+    Filter(FilterArgs),
+    /// Brush segmentation: apply a script of strokes drawn on a view, write the 3-D mask.
+    Segment(SegmentArgs),
+    /// Label connected components of a channel and write their statistics table (and labels).
+    Components(ComponentsArgs),
+    /// Measure rulers (line, polyline, protractor, locator) on a channel; intensity profiles.
+    Measure(MeasureArgs),
+    /// Channel arithmetic: add, sub, div, and (intersect), mask, delete, fill (holes).
+    Calc(CalcArgs),
+    /// Colocalisation matrix of two or more channels (methods 0 dot product, 1 min, 2 threshold).
+    Colocalize(ColocalizeArgs),
     /// Describe FluoRender projects (.vrp): channels with their settings and resolved data
     /// paths, groups, view, camera (`info` routes .vrp files here too).
     ProjectInfo(ProjectInfoArgs),
@@ -103,6 +118,289 @@ pub struct ProjectSaveArgs {
     /// The project to write (FluoRender 2.34 XML).
     #[arg(short, long, value_name = "OUT.vrp")]
     pub output: PathBuf,
+}
+
+/// `segment` options.
+///
+/// The strokes are in pixels of the image `render` would draw with the same `--size` and view
+/// flags (same camera). The script format is in README ("segment"). Prints a JSON summary.
+#[derive(Debug, Args)]
+pub struct SegmentArgs {
+    /// Volume files; their channels are listed in order (see `--channel`).
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Use the embedded demo atlas with N channels instead of files (default 8).
+    #[arg(long, num_args = 0..=1, default_missing_value = "8", value_name = "N")]
+    pub demo: Option<usize>,
+    /// The stroke script (JSON).
+    #[arg(long, value_name = "FILE.json")]
+    pub strokes: PathBuf,
+    /// The mask to write (.msk / .nrrd: 8-bit NRRD; .tif: 8-bit TIFF).
+    #[arg(short, long, value_name = "MASK")]
+    pub output: PathBuf,
+    /// Start from this mask instead of an empty one.
+    #[arg(long, value_name = "MASK")]
+    pub mask: Option<PathBuf>,
+    /// Also write the selection as a volume (data × mask), e.g. OUT.tif.
+    #[arg(long, value_name = "OUT")]
+    pub extract: Option<PathBuf>,
+    /// Also write the rest (data × (1 − mask)).
+    #[arg(long, value_name = "OUT")]
+    pub delete: Option<PathBuf>,
+    /// The channel to segment (index over all inputs' channels, 0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel: usize,
+    /// Time point of the inputs (0-based, as `render`).
+    #[arg(long, default_value_t = 0, value_name = "T")]
+    pub time: usize,
+    /// Compute backend; default the fastest measured on CPUs (rust), see README.
+    #[arg(long, value_enum, value_name = "opencl|rust")]
+    pub backend: Option<crate::compute::Backend>,
+    /// View size (as `render`).
+    #[arg(long, default_value = "512x512", value_parser = parse_size, value_name = "WxH")]
+    pub size: (u32, u32),
+    /// Object rotation in degrees (as `render`).
+    #[arg(long, default_value = "0,0,0", value_parser = parse_vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub rotate: [f64; 3],
+    /// Zoom factor (as `render`).
+    #[arg(long, default_value_t = 1.0, value_name = "F")]
+    pub zoom: f64,
+    /// Perspective projection (as `render`).
+    #[arg(long)]
+    pub persp: bool,
+    /// 3-D gamma of every channel (as `render`; the brush sees the display's transfer function).
+    #[arg(long, value_name = "G")]
+    pub gamma: Option<f64>,
+}
+
+/// `filter` options.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["kernel", "builtin"])))]
+pub struct FilterArgs {
+    /// OpenCL C file in FluoRender's form: `__kernel void kernel_main(read_only image3d_t data,
+    /// __global DWL* result, unsigned int x, unsigned int y, unsigned int z)` (README "Filters").
+    #[arg(long, value_name = "FILE.cl")]
+    pub kernel: Option<PathBuf>,
+    /// A built-in filter (FluoRender's shipped kernels).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub builtin: Option<crate::compute::filter::BuiltinFilter>,
+    /// The volume file to read.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// The volume file to write (.tif/.tiff or .nrrd/.nhdr).
+    #[arg(short, long, value_name = "OUT.tif")]
+    pub output: PathBuf,
+    /// Channel of INPUT (0-based; default 0).
+    #[arg(long, value_name = "C")]
+    pub channel: Option<usize>,
+    /// Time point of INPUT (0-based; default 0).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Run N times; passes after the first run in place on the result.
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+    /// Replace the channel (keep its name) instead of making `<name>_CL`; a channel whose name
+    /// contains `_CL` is always filtered in place, as in FluoRender.
+    #[arg(long)]
+    pub in_place: bool,
+    /// opencl or rust; default: OpenCL for --kernel, the measured default for --builtin.
+    #[arg(long, value_enum, value_name = "BACKEND")]
+    pub backend: Option<crate::compute::Backend>,
+    /// Brick size in voxels per side (OpenCL runs brick by brick).
+    #[arg(long, default_value_t = crate::compute::filter::DEFAULT_BRICK_SIZE, value_name = "N", value_parser = clap::value_parser!(u32).range(2..))]
+    pub brick_size: u32,
+    /// How far (voxels) a --kernel reads around the voxel it writes; bricks get this much
+    /// neighbourhood so results have no seams (default 8).
+    #[arg(long, value_name = "N")]
+    pub halo: Option<u32>,
+    /// Print what was done as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Which component generator `components` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ComponentMethod {
+    /// Exact connected-component labelling (default).
+    Exact,
+    /// FluoRender's growth-based generator (shuffled ids, stochastic max-label growth).
+    Fluorender,
+}
+
+/// `components` options.
+#[derive(Debug, Args)]
+pub struct ComponentsArgs {
+    /// The volume file.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// Channel (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel: usize,
+    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Only voxels selected in this mask (.msk NRRD or an 8-bit TIFF of the same dims).
+    #[arg(long, value_name = "M")]
+    pub mask: Option<PathBuf>,
+    /// Foreground: voxels strictly above this, in the channel's own units (0–255, 0–65535, or
+    /// float); with --normalized, in 0–1 of the channel's max value. Default 0 (exact) or 0.5
+    /// normalized (fluorender method).
+    #[arg(long, value_name = "T")]
+    pub threshold: Option<f64>,
+    /// Read --threshold as a normalized intensity (1.0 = the channel's max value).
+    #[arg(long)]
+    pub normalized: bool,
+    /// Neighbourhood: 6 (faces), 18 (+ edges) or 26 (+ corners).
+    #[arg(long, default_value_t = 26, value_parser = parse_connectivity, value_name = "6|18|26")]
+    pub connectivity: u32,
+    /// Drop components with fewer voxels.
+    #[arg(long, value_name = "N")]
+    pub min_size: Option<u64>,
+    /// Drop components with more voxels.
+    #[arg(long, value_name = "N")]
+    pub max_size: Option<u64>,
+    /// The statistics table: comma-separated for .csv, tab-separated (FluoRender's) otherwise.
+    #[arg(long, value_name = "OUT.csv")]
+    pub csv: PathBuf,
+    /// Also write the label volume (.lbl NRRD uint32, or .tif).
+    #[arg(long, value_name = "OUT.lbl|OUT.tif")]
+    pub labels: Option<PathBuf>,
+    /// Generator.
+    #[arg(long, value_enum, default_value_t = ComponentMethod::Exact)]
+    pub method: ComponentMethod,
+    /// Implementation (exact: the same labels either way, rust is faster on CPUs; fluorender:
+    /// FluoRender's kernels on the device, whose visiting order is the device's).
+    #[arg(long, value_enum, default_value_t = crate::compute::Backend::Rust)]
+    pub backend: crate::compute::Backend,
+    /// Growth rounds of the fluorender method (0 = max(nx, ny, nz)).
+    #[arg(long, default_value_t = 30, value_name = "N")]
+    pub iterations: u32,
+    /// Probe point for the Dist column, physical units.
+    #[arg(long, value_parser = parse_point, value_name = "X,Y,Z")]
+    pub probe: Option<[f64; 3]>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `measure` options.
+#[derive(Debug, Args)]
+pub struct MeasureArgs {
+    /// The volume file.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// Rulers JSON (see README "Rulers file").
+    #[arg(long, value_name = "FILE.json")]
+    pub rulers: PathBuf,
+    /// Channel (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel: usize,
+    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+    /// Write the intensity profile of every ruler as CSV (and a chart beside it, .svg).
+    #[arg(long, value_name = "OUT.csv")]
+    pub profile: Option<PathBuf>,
+    /// Where to draw the profile chart (default: the --profile path with .svg).
+    #[arg(long, value_name = "OUT.svg")]
+    pub chart: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `calc` operations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CalcOpArg {
+    /// clamp(A + B), `A_ADD_B`.
+    Add,
+    /// clamp(A − B), `A_SUB_B`.
+    Sub,
+    /// clamp(A / B) where both > 1e−5, `A_DIV_B`.
+    Div,
+    /// min(A, B), `A_AND_B`.
+    And,
+    /// A × mask B (a .msk, or a channel whose non-zero voxels are the mask), `A_EXTRACTED`.
+    Mask,
+    /// A × (1 − mask B), `A_DELETED`.
+    Delete,
+    /// Fill holes of A above --threshold, `A_FILLED` (no B).
+    Fill,
+}
+
+/// `calc` options.
+#[derive(Debug, Args)]
+pub struct CalcArgs {
+    /// Operation.
+    #[arg(value_enum, value_name = "OP")]
+    pub op: CalcOpArg,
+    /// First operand (volume file).
+    #[arg(value_name = "A")]
+    pub a: PathBuf,
+    /// Second operand (volume file; a mask for mask/delete); not used by fill.
+    #[arg(value_name = "B")]
+    pub b: Option<PathBuf>,
+    /// Output volume (.tif/.nrrd); an existing directory gets `<result name>.tif`.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+    /// Channel of A (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel_a: usize,
+    /// Channel of B (0-based).
+    #[arg(long, default_value_t = 0, value_name = "C")]
+    pub channel_b: usize,
+    /// Normalized threshold of fill (FluoRender's 0–1).
+    #[arg(long, default_value_t = 0.5, value_name = "T")]
+    pub threshold: f64,
+}
+
+/// `colocalize` options.
+#[derive(Debug, Args)]
+pub struct ColocalizeArgs {
+    /// Channels, as FILE or FILE:C (0-based channel); two or more.
+    #[arg(required = true, num_args = 2.., value_name = "FILE[:C]")]
+    pub inputs: Vec<String>,
+    /// 0 dot product, 1 min value, 2 threshold.
+    #[arg(long, default_value_t = 0, value_name = "0|1|2")]
+    pub method: u32,
+    /// Count voxels instead of summing intensities.
+    #[arg(long)]
+    pub count: bool,
+    /// Per-channel normalized range LOW,HIGH for method 2 (repeat once per channel).
+    #[arg(long, value_name = "LOW,HIGH")]
+    pub range: Vec<String>,
+    /// Entries as a percentage of the row's diagonal.
+    #[arg(long)]
+    pub ratio: bool,
+    /// Only voxels selected in every channel's mask: one .msk per channel, in order.
+    #[arg(long, value_name = "M.msk")]
+    pub mask: Vec<PathBuf>,
+    /// Print JSON instead of a tab-separated matrix.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses a connectivity: 6, 18 or 26.
+pub fn parse_connectivity(s: &str) -> Result<u32, String> {
+    match s.trim() {
+        "6" => Ok(6),
+        "18" => Ok(18),
+        "26" => Ok(26),
+        _ => Err(format!("{s:?}: use 6, 18 or 26")),
+    }
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_point(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{s:?} is not X,Y,Z"))?;
+    match v.as_slice() {
+        [x, y, z] => Ok([*x, *y, *z]),
+        _ => Err(format!("{s:?} is not X,Y,Z")),
+    }
 }
 
 /// `info` options.
@@ -150,6 +448,25 @@ pub enum Compress {
     Deflate,
 }
 
+/// `bench` options.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Which suite.
+    #[arg(long, value_enum, default_value_t = crate::bench::Suite::All)]
+    pub suite: crate::bench::Suite,
+    /// Small sizes: finishes in under two minutes on 2 cores.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Python with the peer tools (see `benches/peers/setup`); default
+    /// `benches/peers/.venv/bin/python` when it exists, else `python3`. Peers that are missing
+    /// are reported as missing.
+    #[arg(long, env = "FLUORENDER_PYTHON", value_name = "PATH")]
+    pub python: Option<PathBuf>,
+}
+
 /// `doctor` options.
 #[derive(Debug, Args)]
 pub struct DoctorArgs {
@@ -177,8 +494,18 @@ pub struct RenderArgs {
     /// Render a FluoRender project (.vrp, 2.24 INI or 2.34 XML): its volumes, groups, settings
     /// and camera. View flags given explicitly (--rotate, --zoom, --persp, --mix, --mode,
     /// --gamma, --alpha, --colormap, --sample-rate, --channels, --brick-size) override it.
-    #[arg(long, value_name = "P.vrp", conflicts_with = "demo")]
+    #[arg(long, value_name = "P.vrp", conflicts_with_all = ["demo", "inputs"])]
     pub project: Option<PathBuf>,
+    /// Volume files to render (every channel of each; TIFF, OME-TIFF, ImageJ, NRRD, `_T` sequences).
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Time point of the inputs (0-based).
+    #[arg(long, default_value_t = 0, value_name = "T")]
+    pub time: usize,
+    /// Also write the RGBA32F output buffer (before the view's adjustment, top row first) as a
+    /// 4-channel float TIFF, for quantitative checks.
+    #[arg(long, value_name = "OUT.tif")]
+    pub float: Option<PathBuf>,
     /// Render the embedded demo atlas (procedural clonal units in a 256×256×128 brain); the
     /// optional value is the number of channels (default 96).
     #[arg(long, num_args = 0..=1, default_missing_value = "96", value_name = "N")]
@@ -214,6 +541,12 @@ pub struct RenderArgs {
     /// monochrome, high-key, low-key, transparency (by intensity).
     #[arg(long, value_parser = parse_colormap, value_name = "NAME")]
     pub colormap: Option<u32>,
+    /// Screen-space shadows on every channel (FluoRender's shadow; intensity 0.5 unless given).
+    #[arg(long, num_args = 0..=1, default_missing_value = "0.5", value_name = "INTENSITY")]
+    pub shadow: Option<f64>,
+    /// Shading on every channel (FluoRender 2.34's lighting).
+    #[arg(long)]
+    pub shading: bool,
     /// Sample rate of every channel (default 2; slices per voxel diagonal, before FluoRender's
     /// data-size multipliers).
     #[arg(long, value_name = "R")]

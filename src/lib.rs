@@ -14,15 +14,20 @@
 //! | [`project`] | FluoRender `.vrp` projects (INI and XML) ⇄ scene, legacy mapping | no |
 //! | [`assets`] | shader/kernel sources, embedded or from disk | no |
 //! | [`gpu`] | GL contexts (OSMesa, EGL, window), owned GL objects, programs; the only `unsafe` | GL |
-//! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge | CL |
+//! | [`compute`] | OpenCL devices, contexts, kernel cache, GL⇄CL bridge; filters (user `kernel_main` kernels, built-ins in OpenCL and Rust) | CL |
 //! | [`render`] | renderers over `gpu` | GL |
+//! | [`segment`] | brush strokes → 3-D mask (init, occlusion, diffusion), undo, extract | CL |
+//! | [`analysis`] | connected components, statistics, rulers, channel arithmetic, colocalisation | CL (optional) |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |
 //!
 //! Dependencies point one way: model modules never import `gpu` or `compute`.
 
+pub mod analysis;
 pub mod assets;
 pub mod batch;
+pub mod bench;
+pub mod chart;
 pub mod cli;
 pub mod compute;
 pub mod doctor;
@@ -31,4 +36,5 @@ pub mod io;
 pub mod project;
 pub mod render;
 pub mod scene;
+pub mod segment;
 pub mod volume;

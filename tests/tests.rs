@@ -9,10 +9,22 @@
 #[path = "it/support.rs"]
 mod support;
 
+#[path = "it/analysis.rs"]
+mod analysis;
+#[path = "it/analysis_cli.rs"]
+mod analysis_cli;
+#[path = "it/bench.rs"]
+mod bench;
 #[path = "it/bridge.rs"]
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/filter_cli.rs"]
+mod filter_cli;
+#[path = "it/filters.rs"]
+mod filters;
+#[path = "it/golden.rs"]
+mod golden;
 #[path = "it/io_bad.rs"]
 mod io_bad;
 #[path = "it/io_cli.rs"]
@@ -35,6 +47,8 @@ mod project;
 mod render_target;
 #[path = "it/renderer.rs"]
 mod renderer;
+#[path = "it/segment.rs"]
+mod segment;
 #[path = "it/shaders.rs"]
 mod shaders;
 #[path = "it/window.rs"]

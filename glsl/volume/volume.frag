@@ -1,7 +1,9 @@
 #version 330 core
 // One channel's slices (FluoRender VolShader assembly, reference §2.4–2.8).
 // Variants (defines): USE_GRADIENT, USE_SHADING, USE_FOG, USE_CLIP, USE_MASK, SOLID,
-// MAIN_COLORMAP / MASK_COLORMAP (colormap mode), COLORMAP_ID, COLORMAP_PROJ.
+// MAIN_COLORMAP / MASK_COLORMAP (colormap mode), MAIN_COMPONENT / MASK_COMPONENT (label colours,
+// with USE_LABEL), COLORMAP_ID, COLORMAP_PROJ, MIP_COLORMAP
+// (MIP with a colormap: encode intensity and colormap value for MAX blending, §2.10).
 #include "volume/transfer.glsl"
 #include "volume/colormap.glsl"
 
@@ -18,6 +20,7 @@ out vec4 frag_color;
 
 uniform sampler3D tex0;   // data brick
 uniform sampler3D tex2;   // mask brick
+uniform usampler3D tex3;  // label brick (R32UI)
 uniform vec4 loc0;        // light = view direction (x, y, z, 0)
 uniform vec4 loc1;        // (shading strength, shine, shadow dir x, y)
 uniform vec4 loc2;        // (±scalar_scale, gm_scale, lo_thresh, hi_thresh)
@@ -75,6 +78,39 @@ void main() {
     masked = texture(tex2, tc).r > 0.0;
 #endif
     vec3 color = masked ? loc16.rgb : loc9.rgb;
+#ifdef USE_LABEL
+    {
+        bool comp = false;
+#ifdef MAIN_COMPONENT
+        comp = comp || !masked;
+#endif
+#ifdef MASK_COMPONENT
+        comp = comp || masked;
+#endif
+        if (comp) color = fr_label_color(texture(tex3, tc).r, uint(loc5.w));
+    }
+#endif
+#ifdef MIP_COLORMAP
+    {
+        // FluoRender VOL_COLORMAP_MIP encoding: MAX keeps the brightest sample's value in b and,
+        // through the large multipliers, its colormap value in r and g.
+        float val;
+#if COLORMAP_PROJ == 2
+        val = p.z;
+#elif COLORMAP_PROJ == 3
+        val = p.y;
+#elif COLORMAP_PROJ == 4
+        val = p.x;
+#elif COLORMAP_PROJ == 8
+        val = g;
+#else
+        val = tf;
+#endif
+        float cm = clamp((val - loc6.x) / loc6.z, 0.0, 1.0);
+        frag_color = vec4(256.3 * tf + cm, 1053.1 * tf + cm, tf, tf);
+        return;
+    }
+#endif
 #if defined(MAIN_COLORMAP) || defined(MASK_COLORMAP)
     bool use_cmap = false;
 #ifdef MAIN_COLORMAP
@@ -112,7 +148,20 @@ void main() {
     c = vec4(color * tfp, pa);
 #endif
 
-#ifdef USE_SHADING
+#if defined(USE_SHADING) && defined(LEGACY_SHADING)
+    // FluoRender <= 2.24 model (VOL_BODY_SHADING of v2.24), loc1 = (2 - ambient, diffuse,
+    // specular, shininess).
+    {
+        vec3 n = length(grad) > 0.0 ? normalize(grad) : vec3(0.0);
+        float ka = loc1.x;
+        float kd = loc1.y;
+        float lambert = abs(dot(loc0.xyz, n));
+        float nw = lambert * kd + ka;
+        float nz = loc1.z * pow(lambert, loc1.w);
+        float shd = ka < 1.0 ? ka * (nw + nz) + 1.0 - ka : (ka - 1.0) * lambert + (2.0 - ka) * (nw + nz);
+        c.rgb *= kd > 0.0 ? shd : 1.0;
+    }
+#elif defined(USE_SHADING)
     // FluoRender 2.34 "modernized lighting" (VOL_BODY_SHADING), reference §2.7.
     {
         vec3 eye = loc0.xyz;
@@ -144,6 +193,19 @@ void main() {
     }
 #endif
 
+#ifdef DEPTH_ACC
+    // Depth accumulation for screen-space effects (VOL_RASTER_BLEND_DMAP, §2.9), drawn in a pass
+    // of its own with additive blending: (curz, 1)·w_d·w_a; r/g is the weighted mean depth.
+    {
+        float curz = (loc8.y - abs(v_eye.z / v_eye.w)) / (loc8.y - loc8.z);
+        float w_a = alpha * loc18.x;
+        float w_t = 0.3 * loc3.z;
+        w_a = w_a > w_t ? w_a : w_t * smoothstep(0.1 * w_t, w_t, w_a);
+        float w_d = pow(1.0 - curz, 3.0);
+        frag_color = vec4(curz * w_d * w_a, w_d * w_a, 0.0, 0.0);
+        return;
+    }
+#endif
 #ifdef SOLID
     frag_color = c;
 #else

@@ -10,6 +10,7 @@ use crate::scene::{ColorMode, Scene};
 use crate::volume::demo::DemoAtlas;
 use anyhow::Context as _;
 use std::collections::HashSet;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// What `render` did, as printed with `--json`.
@@ -58,6 +59,83 @@ pub struct ChannelMatrix {
     pub matrix: [f64; 16],
 }
 
+/// FluoRender's default colours: one channel white, three red/green/blue, otherwise hues
+/// spread by the golden angle.
+fn default_color(i: usize, n: usize) -> [f64; 3] {
+    match (n, i) {
+        (1, _) => [1.0; 3],
+        (3, 0) => [1.0, 0.0, 0.0],
+        (3, 1) => [0.0, 1.0, 0.0],
+        (3, 2) => [0.0, 0.0, 1.0],
+        _ => crate::scene::settings::hsv_to_rgb(
+            (i as f64 * 222.492_235_949_962_15) % 360.0,
+            0.8,
+            1.0,
+        ),
+    }
+}
+
+/// The channels of `inputs` (headers read now, voxels when drawn).
+fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scene> {
+    let mut sources = Vec::new();
+    for path in inputs {
+        let ds = Arc::new(crate::io::open(path)?);
+        if time >= ds.info.time_points.max(1) {
+            return Err(UsageError(format!(
+                "--time {time}: {} has {} time point(s)",
+                path.display(),
+                ds.info.time_points
+            ))
+            .into());
+        }
+        for c in 0..ds.info.channels.len() {
+            let name = ds.info.channels[c].name.clone();
+            sources.push((
+                name,
+                crate::io::scene_source::LazyChannel::new(ds.clone(), c, time),
+            ));
+        }
+    }
+    let n = sources.len();
+    let channels = sources
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, src))| crate::scene::SceneChannel {
+            name,
+            source: Arc::new(src),
+            settings: crate::scene::ChannelSettings::with_color(default_color(i, n)),
+        })
+        .collect();
+    Ok(Scene::new(channels))
+}
+
+pub(crate) fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
+    let mut scene = match (args.demo, args.inputs.is_empty()) {
+        (Some(_), false) => {
+            return Err(UsageError("give either --demo or input files, not both".into()).into());
+        }
+        (Some(n), true) => {
+            if !(1..=1024).contains(&n) {
+                return Err(UsageError(format!("--demo {n} is outside 1..=1024 channels")).into());
+            }
+            Scene::demo(&DemoAtlas::with_channels(n))
+        }
+        (None, false) => file_scene(&args.inputs, args.time)?,
+        (None, true) => {
+            return Err(UsageError(
+                "nothing to render: give input files, --demo or --project P.vrp".into(),
+            )
+            .into())
+        }
+    };
+    apply_view_flags(&mut scene, args)?;
+    Ok(scene)
+}
+
+pub(crate) fn apply_view_flags(scene: &mut Scene, args: &RenderArgs) -> anyhow::Result<()> {
+    apply_flags(scene, args, None)
+}
+
 /// The `render` flags given on the command line (as opposed to clap defaults), found by parsing
 /// the process arguments again; empty when `run` was called without them.
 fn explicit_flags() -> HashSet<String> {
@@ -97,33 +175,18 @@ fn project_scene(
         );
     }
     let mut scene = loaded.scene;
-    apply_view_flags(&mut scene, args, Some(&explicit_flags()))?;
+    apply_flags(&mut scene, args, Some(&explicit_flags()))?;
     Ok((scene, p.settings))
-}
-
-fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
-    let n = args.demo.ok_or_else(|| {
-        UsageError(
-            "nothing to render: give --demo or --project P.vrp (file inputs arrive with the readers)"
-                .into(),
-        )
-    })?;
-    if !(1..=1024).contains(&n) {
-        return Err(UsageError(format!("--demo {n} is outside 1..=1024 channels")).into());
-    }
-    let mut scene = Scene::demo(&DemoAtlas::with_channels(n));
-    apply_view_flags(&mut scene, args, None)?;
-    Ok(scene)
 }
 
 /// Applies the view flags; with `explicit` (a project's scene) only those given on the command
 /// line replace the project's values.
-fn apply_view_flags(
+fn apply_flags(
     scene: &mut Scene,
     args: &RenderArgs,
     explicit: Option<&HashSet<String>>,
 ) -> anyhow::Result<()> {
-    let given = |id: &str| explicit.map_or(true, |e| e.contains(id));
+    let given = |id: &str| explicit.is_none_or(|e| e.contains(id));
     if !(args.zoom.is_finite() && args.zoom > 0.0) {
         return Err(UsageError(format!("--zoom {} must be a positive number", args.zoom)).into());
     }
@@ -164,6 +227,13 @@ fn apply_view_flags(
         }
         if let Some(a) = args.alpha {
             s.alpha = a.clamp(0.0, 1.0);
+        }
+        if let Some(i) = args.shadow {
+            s.shadow = true;
+            s.shadow_intensity = i.clamp(0.0, 1.0);
+        }
+        if args.shading {
+            s.shading = true;
         }
         if let Some(c) = args.colormap {
             s.main_mode = ColorMode::Colormap;
@@ -350,6 +420,9 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
         let drawn = draw(&gpu, &mut r, &scene, budget)?;
         let px = r.base().read_rgba_f32();
         let rgba = image_out::premultiplied_to_rgba8(&px, w, h, scene.background.map(|c| c as f32));
+        if let Some(path) = &args.float {
+            write_float(path, &r.output().read_rgba_f32(), w, h)?;
+        }
         (rgba, summary(&gpu, args, &scene, scene_ms, &drawn))
     };
     let oh = summary.size[1].min((rgba.len() / 4) as u32 / summary.size[0].max(1));
@@ -359,6 +432,28 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
     } else {
         print_summary(&summary);
     }
+    Ok(())
+}
+
+/// Writes RGBA f32 pixels (bottom row first, as GL reads) as a 4-channel float TIFF, top row
+/// first, channels R, G, B, A.
+fn write_float(path: &std::path::Path, px: &[f32], w: u32, h: u32) -> anyhow::Result<()> {
+    let plane = |c: usize| -> anyhow::Result<crate::volume::Volume> {
+        let mut v = Vec::with_capacity((w * h) as usize);
+        for y in (0..h as usize).rev() {
+            for x in 0..w as usize {
+                v.push(px[(y * w as usize + x) * 4 + c]);
+            }
+        }
+        Ok(crate::volume::Volume::new(
+            ["R", "G", "B", "A"][c],
+            [w, h, 1],
+            crate::volume::Voxels::F32(v),
+        )?)
+    };
+    let planes = [plane(0)?, plane(1)?, plane(2)?, plane(3)?];
+    let refs: Vec<&crate::volume::Volume> = planes.iter().collect();
+    crate::io::write_channels(path, &refs, crate::io::WriteOptions::default())?;
     Ok(())
 }
 

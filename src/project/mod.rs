@@ -311,6 +311,9 @@ impl Project {
             camera,
             tone: self.view.tone,
             fog: self.view.fog,
+            // Masks (`mask` key) and labels are not loaded from projects yet.
+            masks: Default::default(),
+            labels: Default::default(),
         }
     }
 

@@ -693,10 +693,17 @@ fn read_volume(r: &mut Reader, sec: &str, index: usize, ver: Version) -> Project
     s.alpha_power = r.f64(&p, "alpha_power").unwrap_or(d.alpha_power);
     s.invert = r.bool(&p, "inv").unwrap_or(d.invert);
     s.noise_reduction = r.bool(&p, "noise_red").unwrap_or(d.noise_reduction);
-    s.shadow = (
-        r.bool(&p, "shadow").unwrap_or(d.shadow.0),
-        r.f64(&p, "shadow_darkness").unwrap_or(d.shadow.1),
-    );
+    s.shadow = r.bool(&p, "shadow").unwrap_or(d.shadow);
+    s.shadow_intensity = r.f64(&p, "shadow_darkness").unwrap_or(d.shadow_intensity);
+    // The ≤ 2.24 material: drives the renderer's legacy shading model (also kept in files this
+    // program writes, where HEAD ignores it).
+    let material: Vec<Option<f64>> = ["ambient", "diffuse", "specular", "shininess"]
+        .iter()
+        .map(|k| r.f64(&p, k))
+        .collect();
+    if material.iter().all(Option::is_some) {
+        s.legacy_shading = Some(std::array::from_fn(|i| material[i].unwrap_or(0.0)));
+    }
     s.legend = r.bool(&p, "legend").unwrap_or(d.legend);
     // Normalized clip planes (v2.24 and our own files); HEAD's voxel planes below.
     let mut clip = d.clip;
@@ -764,11 +771,8 @@ fn read_volume(r: &mut Reader, sec: &str, index: usize, ver: Version) -> Project
         s.offsets = [0.0, contrast];
         let boundary = r.f64(&p, "boundary").unwrap_or(0.0);
         s.boundary[0] = boundary;
-        if let Some(amb) = r.f64(&p, "ambient") {
-            s.shading_params[0] = (2.0 - amb).clamp(0.0, 1.0);
-        }
-        for k in ["diffuse", "specular", "shininess"] {
-            r.raw(&p, k);
+        if let Some(ambient) = material[0] {
+            s.shading_params[0] = (2.0 - ambient).clamp(0.0, 1.0);
         }
         s.luminance = 1.0;
         if r.i64(&p, "depth_ovrd") == Some(2) {
@@ -954,8 +958,14 @@ fn write_volume(t: &mut Tree, sec: &str, v: &ProjectVolume, dir: &std::path::Pat
     if let Some(m) = s.mix_override {
         t.set(&p, "channel_mix_mode", m.id().to_string());
     }
-    t.set(&p, "shadow", b(s.shadow.0));
-    t.set(&p, "shadow_darkness", fmt_f64(s.shadow.1));
+    t.set(&p, "shadow", b(s.shadow));
+    t.set(&p, "shadow_darkness", fmt_f64(s.shadow_intensity));
+    if let Some([a, d, sp, sh]) = s.legacy_shading {
+        t.set(&p, "ambient", fmt_f64(a));
+        t.set(&p, "diffuse", fmt_f64(d));
+        t.set(&p, "specular", fmt_f64(sp));
+        t.set(&p, "shininess", fmt_f64(sh));
+    }
     t.set(&p, "legend", b(s.legend));
     if let Some(m) = &v.mask {
         t.set(&p, "mask", m.clone());

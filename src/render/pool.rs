@@ -32,6 +32,8 @@ pub struct PoolStats {
 /// Brick textures resident on the GPU.
 pub struct TexturePool {
     entries: HashMap<BrickKey, Entry>,
+    masks: HashMap<BrickKey, (Texture3d, u64)>,
+    labels: HashMap<BrickKey, (Texture3d, usize)>,
     budget_bytes: u64,
     used_bytes: u64,
     staging: Vec<u8>,
@@ -54,6 +56,8 @@ impl TexturePool {
     pub fn new(budget_mb: f64) -> Self {
         Self {
             entries: HashMap::new(),
+            masks: HashMap::new(),
+            labels: HashMap::new(),
             budget_bytes: (budget_mb.max(1.0 / 1024.0) * 1024.0 * 1024.0) as u64,
             used_bytes: 0,
             staging: Vec::new(),
@@ -81,16 +85,101 @@ impl TexturePool {
         self.entries.keys().any(|k| k.0 == c)
     }
 
-    /// Drops every brick of channel `c`.
+    /// Drops every brick (data and mask) of channel `c`.
     pub fn evict_channel(&mut self, c: usize) {
         let keys: Vec<BrickKey> = self.entries.keys().filter(|k| k.0 == c).copied().collect();
         for k in keys {
             self.remove(k);
         }
+        self.masks.retain(|k, _| k.0 != c);
+        self.labels.retain(|k, _| k.0 != c);
+    }
+
+    /// The R32UI label texture of a brick (re-uploaded when a different label volume is given).
+    pub fn label_texture(
+        &mut self,
+        gpu: &GpuContext,
+        key: BrickKey,
+        brick: &Brick,
+        labels: &std::sync::Arc<crate::volume::LabelVolume>,
+    ) -> Result<&Texture3d, GpuError> {
+        let id = std::sync::Arc::as_ptr(labels) as usize;
+        if self.labels.get(&key).is_none_or(|(_, have)| *have != id) {
+            let bv = brick.voxels;
+            let mut bytes = Vec::with_capacity(bv.voxel_count() * 4);
+            for z in bv.offset[2]..bv.offset[2] + bv.size[2] {
+                for y in bv.offset[1]..bv.offset[1] + bv.size[1] {
+                    let row = (z as usize * labels.dims[1] as usize + y as usize)
+                        * labels.dims[0] as usize;
+                    for x in bv.offset[0]..bv.offset[0] + bv.size[0] {
+                        bytes.extend_from_slice(&labels.labels[row + x as usize].to_ne_bytes());
+                    }
+                }
+            }
+            let tex = Texture3d::new(gpu.gl(), bv.size, TexFormat::R32UI, Some(&bytes))?;
+            self.stats.uploaded_bytes += bytes.len() as u64;
+            self.labels.insert(key, (tex, id));
+        }
+        self.labels
+            .get(&key)
+            .map(|e| &e.0)
+            .ok_or_else(|| GpuError::Resource("label brick vanished".into()))
+    }
+
+    /// Bytes of mask textures resident.
+    pub fn mask_bytes(&self) -> u64 {
+        self.masks.values().map(|(t, _)| t.byte_size() as u64).sum()
+    }
+
+    /// The mask texture of a brick, brought up to date with `mask` by its dirty boxes: only the
+    /// part of the brick that changed since the texture's revision is uploaded.
+    pub fn mask_texture(
+        &mut self,
+        gpu: &GpuContext,
+        key: BrickKey,
+        brick: &Brick,
+        mask: &crate::scene::ChannelMask,
+    ) -> Result<&Texture3d, GpuError> {
+        let m = &mask.mask;
+        let bv = brick.voxels;
+        let have = match self.masks.get(&key) {
+            Some((_, rev)) => *rev,
+            None => {
+                let tex = Texture3d::new(gpu.gl(), bv.size, TexFormat::R8, None)?;
+                tex.set_nearest(true);
+                self.masks.insert(key, (tex, 0));
+                0
+            }
+        };
+        let dirty = if have == 0 {
+            Some(crate::volume::VoxelBox::whole(m.dims))
+        } else {
+            mask.dirty_since(have)
+        };
+        let entry = self
+            .masks
+            .get_mut(&key)
+            .ok_or_else(|| GpuError::Resource("mask brick vanished".into()))?;
+        if let Some(d) = dirty {
+            // The part of the brick inside the dirty box.
+            let lo: [u32; 3] = std::array::from_fn(|a| d.offset[a].max(bv.offset[a]));
+            let hi: [u32; 3] =
+                std::array::from_fn(|a| (d.offset[a] + d.size[a]).min(bv.offset[a] + bv.size[a]));
+            if (0..3).all(|a| lo[a] < hi[a]) {
+                let size: [u32; 3] = std::array::from_fn(|a| hi[a] - lo[a]);
+                let tex_off: [u32; 3] = std::array::from_fn(|a| lo[a] - bv.offset[a]);
+                entry.0.upload_box(tex_off, size, &m.data, m.dims, lo)?;
+                self.stats.uploaded_bytes += size.iter().map(|&v| v as u64).product::<u64>();
+            }
+            entry.1 = mask.revision;
+        }
+        Ok(&entry.0)
     }
 
     /// Drops everything.
     pub fn clear(&mut self) {
+        self.masks.clear();
+        self.labels.clear();
         let keys: Vec<BrickKey> = self.entries.keys().copied().collect();
         for k in keys {
             self.remove(k);

@@ -5,8 +5,8 @@
 //! A pixel's ray (through its centre) meets each slice plane of a brick in one point; the point
 //! counts when it lies inside the brick's geometry box — exactly the fragments GL rasterises for
 //! the slice polygon, up to edge ties. Texture reads are trilinear with clamp-to-edge, as GL's
-//! LINEAR filter on the brick texture. Not covered (the tests avoid them): gradients (shading,
-//! boundary, gradient colormaps), fog, masks.
+//! LINEAR filter on the brick texture. Gradients (shading, boundary, gradient colormaps),
+//! shading and fog follow the shader too.
 
 use super::slicing;
 use super::transfer::{self, VolumeUniforms};
@@ -81,6 +81,14 @@ fn brick_values(scene: &Scene, c: usize, b: &Brick) -> Vec<f64> {
 
 struct ChannelPrep {
     u: VolumeUniforms,
+    gradient: bool,
+    shading: Option<([f64; 3], f64, f64)>,
+    legacy: Option<[f64; 4]>,
+    fog: Option<(f64, f64, f64)>,
+    eye_from_unit: DMat4,
+    spacing: [f64; 3],
+    mask: Option<std::sync::Arc<crate::volume::Mask>>,
+    labels: Option<std::sync::Arc<crate::volume::LabelVolume>>,
     mip: bool,
     bricks: Vec<Brick>,
     values: Vec<Vec<f64>>,
@@ -106,8 +114,27 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
     );
     let bricks = brick::bricks(dims, settings.brick_size);
     let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
+    let s = &ch.settings;
+    let (_, light) = view_dirs(scene, dims, src.spacing());
+    let (fs, fe) = super::volume_renderer::fog_range(scene, dims, src.spacing());
     ChannelPrep {
+        gradient: s.shading || s.boundary[0] > 0.0 || (s.colormap_proj == 8 && u.main_colormap),
+        shading: s.shading.then_some((
+            [light.x, light.y, light.z],
+            s.shading_params[0],
+            s.shading_params[1],
+        )),
+        legacy: s.legacy_shading,
+        fog: scene.fog.enabled.then_some((scene.fog.intensity, fs, fe)),
+        eye_from_unit: scene.camera.view() * scene.camera.model(dims, src.spacing()),
+        spacing: src.spacing(),
         u,
+        mask: scene
+            .masks
+            .get(&c)
+            .map(|m| m.mask.clone())
+            .filter(|m| m.dims == dims),
+        labels: scene.labels.get(&c).cloned().filter(|l| l.dims == dims),
         mip: ch.settings.render_mode == RenderMode::Mip,
         bricks,
         values,
@@ -192,7 +219,51 @@ fn render_unit(
                             continue;
                         }
                         let x = sample(&cp.values[bi], b.voxels.size, tc);
-                        let f = transfer::fragment(x, 0.0, false, [p.x, p.y, p.z], u);
+                        // Masks and labels are sampled NEAREST: the voxel whose cell holds the point.
+                        let v: [usize; 3] = std::array::from_fn(|a| {
+                            let t = (tc[a] * b.voxels.size[a] as f64)
+                                .floor()
+                                .clamp(0.0, (b.voxels.size[a] - 1) as f64);
+                            b.voxels.offset[a] as usize + t as usize
+                        });
+                        let masked = cp.mask.as_ref().is_some_and(|m| {
+                            m.data[(v[2] * m.dims[1] as usize + v[1]) * m.dims[0] as usize + v[0]]
+                                > 0
+                        });
+                        let mut ctx = transfer::SampleContext::default();
+                        let mut g = 0.0;
+                        if cp.gradient {
+                            let n = b.voxels.size;
+                            let at = |d: [f64; 3]| {
+                                let t: [f64; 3] =
+                                    std::array::from_fn(|a| (tc[a] + d[a]).clamp(0.0, 1.0));
+                                sample(&cp.values[bi], n, t)
+                            };
+                            let step: [f64; 3] = std::array::from_fn(|a| 1.0 / n[a] as f64);
+                            let grad: [f64; 3] = std::array::from_fn(|a| {
+                                let mut e = [0.0; 3];
+                                e[a] = step[a];
+                                let mut m = [0.0; 3];
+                                m[a] = -step[a];
+                                0.5 * (at(e) - at(m)) / cp.spacing[a]
+                            });
+                            g = transfer::gradient_magnitude(grad, u);
+                            ctx.grad = grad;
+                        }
+                        ctx.shading = cp.shading;
+                        ctx.legacy = cp.legacy;
+                        ctx.label = cp.labels.as_ref().map(|l| {
+                            l.labels[(v[2] * l.dims[1] as usize + v[1]) * l.dims[0] as usize + v[0]]
+                        });
+                        if let Some((i, fs, fe)) = cp.fog {
+                            let e = cp.eye_from_unit * DVec4::new(p.x, p.y, p.z, 1.0);
+                            ctx.fog = Some((i, fs, fe, (e.z / e.w).abs()));
+                        }
+                        let f = if cp.mip && u.main_colormap {
+                            transfer::mip_encode(x, g, [p.x, p.y, p.z], u)
+                        } else {
+                            transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
+                        };
                         if mip {
                             for i in 0..4 {
                                 acc[i] = acc[i].max(f[i]);
@@ -205,6 +276,9 @@ fn render_unit(
                         }
                     }
                 }
+            }
+            if mip && preps[0].u.main_colormap {
+                acc = transfer::mip_decode(acc, &preps[0].u);
             }
             img.px[(py * w + px) as usize] = acc;
         }

@@ -144,6 +144,13 @@ pub struct ChannelSettings {
     pub shading: bool,
     /// Shading strength and shine (HEAD model), default 1 / 1.
     pub shading_params: [f64; 2],
+    /// Screen-space shadow (§2.9) on.
+    pub shadow: bool,
+    /// Shadow intensity (`shadow_darkness`), default 0.5.
+    pub shadow_intensity: f64,
+    /// FluoRender ≤ 2.24 material (ambient, diffuse, specular, shininess): when set, shading
+    /// uses the paper-era model instead of HEAD's (projects saved by 2.24 and older).
+    pub legacy_shading: Option<[f64; 4]>,
     /// Main colour mode.
     pub main_mode: ColorMode,
     /// Colour mode for masked voxels.
@@ -171,9 +178,6 @@ pub struct ChannelSettings {
     /// Noise reduction (Lanczos filtering of the channel image, `noise_red`); default false.
     /// Kept for projects; the renderer does not apply it yet.
     pub noise_reduction: bool,
-    /// Shadow on (`shadow`, default false) and its intensity (`shadow_darkness`, default 0.5).
-    /// Kept for projects; the renderer does not draw shadows yet.
-    pub shadow: (bool, f64),
 }
 
 impl Default for ChannelSettings {
@@ -197,6 +201,9 @@ impl Default for ChannelSettings {
             invert: false,
             shading: false,
             shading_params: [1.0, 1.0],
+            legacy_shading: None,
+            shadow: false,
+            shadow_intensity: 0.5,
             main_mode: ColorMode::SingleColor,
             mask_mode: ColorMode::SingleColor,
             colormap: 0,
@@ -209,7 +216,6 @@ impl Default for ChannelSettings {
             mix_override: None,
             legend: true,
             noise_reduction: false,
-            shadow: (false, 0.5),
         }
     }
 }

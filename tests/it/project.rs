@@ -131,6 +131,11 @@ fn sample_maps_to_the_scene() {
     assert!(close(s[0].alpha, 0.72549) && s.iter().all(|s| s.alpha_power == 2.0));
     assert!(s[0].shading && !s[1].shading);
     assert!(close(s[0].shading_params[0], 0.28) && close(s[2].shading_params[0], 1.0));
+    assert_eq!(
+        s[0].legacy_shading,
+        Some([1.72, 1.0, 1.0, 10.0]),
+        "v2.24 material kept"
+    );
     assert!(s.iter().all(|s| close(s.tone.brightness[0], 1.160156)));
     assert!(s.iter().all(|s| s.clip == [0.0, 1.0, 0.0, 1.0, 0.0, 1.0]));
     assert_eq!(s[1].color, [0.0, 0.682353, 0.0]);

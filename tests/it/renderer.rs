@@ -127,6 +127,17 @@ fn mip_matches_reference() {
 }
 
 #[test]
+fn colormapped_mip_matches_reference() {
+    let mut s = two_channel_scene();
+    for c in &mut s.channels {
+        c.settings.render_mode = RenderMode::Mip;
+    }
+    s.channels[0].settings.main_mode = ColorMode::Colormap;
+    s.channels[0].settings.colormap = 0;
+    check("mip rainbow", &s, 256, 0.03, 3e-4);
+}
+
+#[test]
 fn layered_and_depth_mixing_match_reference() {
     let mut s = two_channel_scene();
     s.mix = MixMode::Layered;
@@ -336,5 +347,228 @@ fn empty_bricks_are_skipped_unless_zero_is_visible() {
     assert_eq!(
         st.bricks_empty, 0,
         "inverted: zero voxels are bright, nothing may be skipped"
+    );
+}
+
+fn ball_mask(dims: [u32; 3], c: [f64; 3], r: f64) -> fluorender::volume::Mask {
+    let mut m = fluorender::volume::Mask::empty(dims);
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let d = ((x as f64 + 0.5 - c[0]).powi(2)
+                    + (y as f64 + 0.5 - c[1]).powi(2)
+                    + (z as f64 + 0.5 - c[2]).powi(2))
+                .sqrt();
+                if d < r {
+                    m.data[((z * dims[1] + y) * dims[0] + x) as usize] = 255;
+                }
+            }
+        }
+    }
+    m
+}
+
+#[test]
+fn masks_show_in_the_mask_colour_and_update_by_dirty_box() {
+    use fluorender::scene::ChannelMask;
+    use fluorender::volume::VoxelBox;
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let mut s = two_channel_scene();
+    s.channels[0].settings.mask_color = Some([0.0, 0.3, 1.0]);
+    s.masks.insert(
+        0,
+        ChannelMask::new(ball_mask([32, 28, 20], [12.0, 12.0, 9.0], 4.0)),
+    );
+    // Against the reference (masks sampled nearest in both).
+    let gl = gl_render(&gpu, &s, settings(8));
+    let cpu = reference::render(&s, &settings(8), W, H);
+    let (max, mean) = diff(&gl, &cpu);
+    assert!(max < 0.05 && mean < 5e-4, "masked: max {max} mean {mean}");
+    // The selection is visibly blue where the red channel was.
+    let unmasked = {
+        let mut s2 = s.clone();
+        s2.masks.clear();
+        gl_render(&gpu, &s2, settings(8))
+    };
+    let blue_gain: f32 = gl
+        .chunks_exact(4)
+        .zip(unmasked.chunks_exact(4))
+        .map(|(a, b)| a[2] - b[2])
+        .sum();
+    assert!(blue_gain > 1.0, "mask colour not shown ({blue_gain})");
+
+    // An edit in a small box: the renderer pushes only that box and ends with the same image as
+    // a renderer that uploads the new mask from scratch.
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    r.render(&gpu, &s).unwrap();
+    let before = r.pool.stats.uploaded_bytes;
+    let mut m2 = (*s.masks[&0].mask).clone();
+    let edit = VoxelBox::new([18, 14, 8], [6, 5, 4]);
+    for z in 8..12 {
+        for y in 14..19 {
+            for x in 18..24 {
+                m2.data[(z * 28 + y) * 32 + x] = 255;
+            }
+        }
+    }
+    s.masks.get_mut(&0).unwrap().update(Arc::new(m2), edit);
+    r.render(&gpu, &s).unwrap();
+    let pushed = r.pool.stats.uploaded_bytes - before;
+    assert!(
+        pushed > 0 && pushed < 2 * edit.voxel_count() as u64 + 8 * 8 * 8 * 8,
+        "pushed {pushed} bytes for a {}-voxel edit",
+        edit.voxel_count()
+    );
+    let fresh = gl_render(&gpu, &s, settings(8));
+    assert_eq!(
+        r.base().read_rgba_f32(),
+        fresh,
+        "dirty-box update differs from a fresh upload"
+    );
+}
+
+#[test]
+fn interactive_frames_draw_a_quota_nearest_the_screen_centre() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let s = Scene::new(vec![channel(
+        "a",
+        blob_volume([16.0, 14.0, 10.0], 8.0),
+        [1.0; 3],
+    )]);
+    let interactive = RendererSettings {
+        interactive: true,
+        up_time_ms: 1e-3,
+        ..settings(8)
+    };
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, interactive).unwrap();
+    let first = r.render(&gpu, &s).unwrap();
+    // FluoRender: the first interactive frame draws every brick.
+    assert!(first.bricks_drawn + first.bricks_empty > 10, "{first:?}");
+    // That frame blew a 1 µs budget: the quota collapses to one brick, the one at the centre.
+    let second = r.render(&gpu, &s).unwrap();
+    assert!(second.done);
+    assert_eq!(second.bricks_drawn + second.bricks_empty, 1, "{second:?}");
+    let img = r.base().read_rgba_f32();
+    let centre = ((H / 2 * W + W / 2) * 4) as usize;
+    let corner_lit = img
+        .chunks_exact(4)
+        .take(W as usize * 4)
+        .filter(|p| p[0] > 0.01)
+        .count();
+    assert!(img[centre] > 0.01, "the centre brick was not drawn");
+    assert_eq!(corner_lit, 0, "bricks far from the centre were drawn");
+}
+
+#[test]
+fn shading_fog_and_boundary_match_reference() {
+    let mut s = two_channel_scene();
+    s.camera.obj_rot = [15.0, 25.0, 0.0];
+    s.channels[0].settings.shading = true;
+    s.channels[1].settings.boundary = [0.05, 0.3, 0.5];
+    // Gradients difference llvmpipe's 8-bit-weight trilinear samples: single pixels at the
+    // ball's rim differ more than without them (measured max 0.033), the mean stays tiny.
+    check("shading + boundary", &s, 256, 0.06, 3e-4);
+    s.fog.enabled = true;
+    s.fog.intensity = 0.8;
+    check("fog", &s, 256, 0.06, 3e-4);
+    // The sample project's ch0 material (2.24): ambient 1.72, diffuse 1, specular 1, shininess 10.
+    s.fog.enabled = false;
+    s.channels[0].settings.legacy_shading = Some([1.72, 1.0, 1.0, 10.0]);
+    check("2.24 shading", &s, 256, 0.06, 3e-4);
+}
+
+#[test]
+fn component_colours_match_reference() {
+    use fluorender::volume::LabelVolume;
+    let mut s = two_channel_scene();
+    // Label the x halves 1 and 2, z slab 3.
+    let (nx, ny, nz) = (32u32, 28u32, 20u32);
+    let labels = (0..nz)
+        .flat_map(|z| {
+            (0..ny).flat_map(move |_| {
+                (0..nx).map(move |x| {
+                    if z < 4 {
+                        3
+                    } else if x < 16 {
+                        1
+                    } else {
+                        2
+                    }
+                })
+            })
+        })
+        .collect();
+    s.labels.insert(
+        0,
+        Arc::new(LabelVolume {
+            dims: [nx, ny, nz],
+            spacing: [1.0; 3],
+            labels,
+        }),
+    );
+    s.channels[0].settings.main_mode = ColorMode::Component;
+    check("components", &s, 8, 0.03, 3e-4);
+    assert_ne!(
+        fluorender::render::transfer::label_color(1, 0),
+        fluorender::render::transfer::label_color(2, 0)
+    );
+}
+
+#[test]
+fn shadows_darken_behind_nearer_structures_only() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    // A bright ball in front of a wide dim slab: the slab around the ball's outline gets darker.
+    let dims = [32u32, 28, 20];
+    let mut v = vec![0u8; 32 * 28 * 20];
+    for z in 0..20u32 {
+        for y in 0..28u32 {
+            for x in 0..32u32 {
+                let i = ((z * 28 + y) * 32 + x) as usize;
+                if z < 6 {
+                    v[i] = 90; // slab at the back (the view looks down −Z: small z is far)
+                }
+                let d = ((x as f64 - 16.0).powi(2)
+                    + (y as f64 - 14.0).powi(2)
+                    + (z as f64 - 14.0).powi(2))
+                .sqrt();
+                if d < 5.0 {
+                    v[i] = 250;
+                }
+            }
+        }
+    }
+    let vol = Volume::new("slab", dims, Voxels::U8(v)).unwrap();
+    let mut s = Scene::new(vec![channel("slab", vol, [1.0; 3])]);
+    let plain = gl_render(&gpu, &s, settings(256));
+    s.channels[0].settings.shadow = true;
+    s.channels[0].settings.shadow_intensity = 1.0;
+    let shadowed = gl_render(&gpu, &s, settings(256));
+    let mut darker = 0;
+    for (a, b) in plain.chunks_exact(4).zip(shadowed.chunks_exact(4)) {
+        assert!(
+            b[0] <= a[0] + 1e-6,
+            "a shadow brightened a pixel: {} -> {}",
+            a[0],
+            b[0]
+        );
+        if b[0] < a[0] * 0.97 {
+            darker += 1;
+        }
+    }
+    assert!(darker > 20, "only {darker} pixels darkened");
+    // Empty pixels stay empty; the ball's centre (nothing in front of it) keeps most light.
+    assert_eq!(shadowed[0..4], plain[0..4]);
+    let c = ((H / 2 * W + W / 2) * 4) as usize;
+    assert!(
+        shadowed[c] > 0.5 * plain[c],
+        "ball centre {} vs {}",
+        shadowed[c],
+        plain[c]
     );
 }
