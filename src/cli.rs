@@ -90,6 +90,34 @@ pub enum Command {
     Calc(CalcArgs),
     /// Colocalisation matrix of two or more channels (methods 0 dot product, 1 min, 2 threshold).
     Colocalize(ColocalizeArgs),
+    /// Describe FluoRender projects (.vrp): channels with their settings and resolved data
+    /// paths, groups, view, camera (`info` routes .vrp files here too).
+    ProjectInfo(ProjectInfoArgs),
+    /// Open a FluoRender project (2.24 INI or 2.34 XML) and save it as a FluoRender 2.34 XML
+    /// project (data paths relative to the new file's folder; unknown keys kept).
+    ProjectSave(ProjectSaveArgs),
+}
+
+/// `project-info` options.
+#[derive(Debug, Args)]
+pub struct ProjectInfoArgs {
+    /// Project files (.vrp).
+    #[arg(required = true, value_name = "P.vrp")]
+    pub files: Vec<PathBuf>,
+    /// Print JSON (see README, "Projects").
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `project-save` options.
+#[derive(Debug, Args)]
+pub struct ProjectSaveArgs {
+    /// The project to read.
+    #[arg(value_name = "IN.vrp")]
+    pub input: PathBuf,
+    /// The project to write (FluoRender 2.34 XML).
+    #[arg(short, long, value_name = "OUT.vrp")]
+    pub output: PathBuf,
 }
 
 /// `segment` options.
@@ -463,6 +491,11 @@ pub struct DoctorArgs {
 /// the image (divide by the 4th component; origin top-left, y down).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
+    /// Render a FluoRender project (.vrp, 2.24 INI or 2.34 XML): its volumes, groups, settings
+    /// and camera. View flags given explicitly (--rotate, --zoom, --persp, --mix, --mode,
+    /// --gamma, --alpha, --colormap, --sample-rate, --channels, --brick-size) override it.
+    #[arg(long, value_name = "P.vrp", conflicts_with_all = ["demo", "inputs"])]
+    pub project: Option<PathBuf>,
     /// Volume files to render (every channel of each; TIFF, OME-TIFF, ImageJ, NRRD, `_T` sequences).
     #[arg(value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,

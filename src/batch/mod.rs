@@ -7,6 +7,7 @@ mod convert_cmd;
 mod doctor_cmd;
 mod filter_cmd;
 mod info_cmd;
+mod project_cmd;
 mod render_cmd;
 mod segment_cmd;
 
@@ -56,7 +57,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Info(a) if a.files.iter().any(|f| project_cmd::is_project(f)) => {
+            project_cmd::info_mixed(a)
+        }
         Command::Info(a) => info_cmd::run(a),
+        Command::ProjectInfo(a) => project_cmd::info(a),
+        Command::ProjectSave(a) => project_cmd::save(a),
         Command::Convert(a) => convert_cmd::run(a),
         Command::Segment(a) => segment_cmd::run(&cli, a, &assets),
         Command::Filter(a) => filter_cmd::run(&cli, a, &assets),

@@ -175,6 +175,17 @@ pub struct ChannelSettings {
     pub clip: [f64; 6],
     /// The channel's own 2-D adjustment.
     pub tone: ToneMap,
+    /// Display scaling per axis on top of the spacing (project key `scaling`, legacy `scl`);
+    /// default 1, 1, 1. Kept for projects; the renderer does not apply it yet.
+    pub scaling: [f64; 3],
+    /// Per-channel mix mode override (project `channel_mix_mode` of a volume, legacy
+    /// `depth_ovrd = 2` → depth); `None` = follow the group and view (default).
+    pub mix_override: Option<MixMode>,
+    /// Listed in the view's legend (`legend`, default true).
+    pub legend: bool,
+    /// Noise reduction (Lanczos filtering of the channel image, `noise_red`); default false.
+    /// Kept for projects; the renderer does not apply it yet.
+    pub noise_reduction: bool,
 }
 
 impl Default for ChannelSettings {
@@ -212,6 +223,10 @@ impl Default for ChannelSettings {
             time_position: [0.0, 1.0],
             clip: [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
             tone: ToneMap::default(),
+            scaling: [1.0; 3],
+            mix_override: None,
+            legend: true,
+            noise_reduction: false,
         }
     }
 }
