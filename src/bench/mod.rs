@@ -168,8 +168,25 @@ pub fn run(
         "<h2>Where the methods fail</h2>{}",
         html_table(&["suite", "case", "outcome", "as documented"], &stab_rows)
     ));
+    let gl_renderer = crate::gpu::GpuContext::headless(gl)
+        .map(|g| {
+            format!(
+                "{} ({}, {})",
+                g.info.renderer,
+                g.backend().name(),
+                g.info.version
+            )
+        })
+        .unwrap_or_else(|e| format!("none: {e}"));
+    let cl_device = crate::compute::choose(None)
+        .ok()
+        .flatten()
+        .map(|d| format!("{} ({})", d.info.name, d.info.version))
+        .unwrap_or_else(|| "none".into());
     let results = json!({
         "schema": 1,
+        "gl_renderer": gl_renderer,
+        "cl_device": cl_device,
         "date": now_iso8601(),
         "quick": quick,
         "machine": machine(),
@@ -306,6 +323,27 @@ fn filters_suite(
     let ours = sel.head_threshold()?;
     let ours_ms = t.elapsed().as_secs_f64() * 1e3;
     if let Some(o) = v.as_object_mut() {
+        // Ratios: pyclesperanto ms / our Rust ms on the u8 volume, per filter.
+        let mut ratios = serde_json::Map::new();
+        if let (Some(rows), Some(peer)) = (
+            o.get("results").and_then(|r| r.as_array()),
+            cle["ms"].as_object(),
+        ) {
+            for row in rows {
+                let name = row["filter"].as_str().unwrap_or("");
+                let is_u8 = row["type"].as_str() == Some("u8");
+                let ours = row["ms"]["rust"].as_f64();
+                if let (true, Some(ours), Some(theirs)) =
+                    (is_u8, ours, peer.get(name).and_then(|v| v.as_f64()))
+                {
+                    ratios.insert(name.to_string(), json!(theirs / ours));
+                }
+            }
+        }
+        o.insert(
+            "pyclesperanto_ms_over_rust_ms".into(),
+            Value::Object(ratios),
+        );
         o.insert("peer_pyclesperanto".into(), cle.clone());
         o.insert(
             "thresholds".into(),

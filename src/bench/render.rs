@@ -137,6 +137,7 @@ pub fn run(
             "fragments": warm.fragments,
             "samples_per_s": samples_per_s,
             "texture_mb": warm.pool.peak_bytes as f64 / 1e6,
+            "vtk_ms_over_ours": vtk["ms"].as_f64().map(|m| m / warm.ms),
             "peer_vtk": vtk,
         }));
     }
