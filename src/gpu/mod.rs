@@ -256,28 +256,6 @@ impl GpuContext {
         })
     }
 
-    /// Reads `width`×`height` RGBA32F pixels of the bound read framebuffer (bottom row first).
-    pub fn read_pixels_rgba_f32(&self, width: u32, height: u32) -> Vec<f32> {
-        let mut bytes = vec![0u8; width as usize * height as usize * 16];
-        // SAFETY: the buffer holds exactly width*height RGBA f32 pixels.
-        unsafe {
-            self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
-            self.gl.read_pixels(
-                0,
-                0,
-                width as i32,
-                height as i32,
-                glow::RGBA,
-                glow::FLOAT,
-                glow::PixelPackData::Slice(&mut bytes),
-            );
-        }
-        bytes
-            .chunks_exact(4)
-            .map(|c| f32::from_ne_bytes([c[0], c[1], c[2], c[3]]))
-            .collect()
-    }
-
     /// Reads `width`×`height` RGBA8 pixels of the bound read framebuffer (bottom row first).
     pub fn read_pixels_rgba8(&self, width: u32, height: u32) -> Vec<u8> {
         let mut bytes = vec![0u8; width as usize * height as usize * 4];

@@ -138,6 +138,13 @@ pub fn scalar_scale(sample: SampleType, max_value: f64) -> f64 {
 
 /// §2.5: (tf, alpha) of raw texture value `x` with gradient magnitude `g`.
 pub fn transfer(x: f64, g: f64, u: &VolumeUniforms) -> (f64, f64) {
+    let tf = transfer_tf(x, g, u);
+    (tf, if tf == 0.0 { 0.0 } else { tf.powf(u.loc18[1]) })
+}
+
+/// The `tf` of §2.5 alone (the brush uses it without the alpha power).
+#[inline]
+pub fn transfer_tf(x: f64, g: f64, u: &VolumeUniforms) -> f64 {
     let s = u.loc2[0];
     let x = if s < 0.0 { 1.0 + x * s } else { x * s };
     let (lo, hi, sw) = (u.loc2[2], u.loc2[3], u.loc3[3]);
@@ -155,12 +162,11 @@ pub fn transfer(x: f64, g: f64, u: &VolumeUniforms) -> (f64, f64) {
         x *= if g < gl { g / gl } else { 1.0 + gmf * gmf };
         let gi = u.loc3[0];
         let lo_clamp = if gi < 1.0 { -(gi - 1.0) * 0.00001 } else { 0.0 };
-        let tf = ((x - u.loc3[1]) / (u.loc3[2] - u.loc3[1]))
+        ((x - u.loc3[1]) / (u.loc3[2] - u.loc3[1]))
             .clamp(lo_clamp, 1.0)
-            .powf(gi);
-        (tf, tf.powf(u.loc18[1]))
+            .powf(gi)
     } else {
-        (0.0, 0.0)
+        0.0
     }
 }
 

@@ -551,33 +551,11 @@ impl VoxelCache {
     }
 }
 
-/// The `tf` half of [`transfer`] (§2.5), without the alpha power the brush does not use:
-/// the same operations in the same order, so the value is bit-identical (tested).
+/// The `tf` of the display's transfer function (§2.5), without the alpha power the brush does
+/// not use: [`crate::render::transfer::transfer_tf`] itself, so the brush and the renderer agree.
 #[inline]
 pub fn tf(x: f64, g: f64, u: &VolumeUniforms) -> f64 {
-    let s = u.loc2[0];
-    let x = if s < 0.0 { 1.0 + x * s } else { x * s };
-    let (lo, hi, sw) = (u.loc2[2], u.loc2[3], u.loc3[3]);
-    if x >= lo - sw && (hi >= 1.0 || x <= hi + sw) {
-        let mut x = x;
-        x *= if x < lo {
-            (sw - lo + x) / sw
-        } else if hi < 1.0 && x > hi {
-            (sw - x + hi) / sw
-        } else {
-            1.0
-        };
-        let [gl, gh, gm] = u.loc17;
-        let gmf = 5.0 * (g - gl) * (gm - gh) / gm / (gh - gl);
-        x *= if g < gl { g / gl } else { 1.0 + gmf * gmf };
-        let gi = u.loc3[0];
-        let lo_clamp = if gi < 1.0 { -(gi - 1.0) * 0.00001 } else { 0.0 };
-        ((x - u.loc3[1]) / (u.loc3[2] - u.loc3[1]))
-            .clamp(lo_clamp, 1.0)
-            .powf(gi)
-    } else {
-        0.0
-    }
+    crate::render::transfer::transfer_tf(x, g, u)
 }
 
 /// Length of [`Field::cl_params`].
