@@ -73,6 +73,9 @@ pub enum Command {
     Render(RenderArgs),
     /// Run benchmarks and write results.json, SVG charts and index.html.
     Bench(BenchArgs),
+    /// Drive the application without a person: run a JSON script of UI actions (load, select a
+    /// channel, set a property, paint a stroke at pixel coordinates, undo, screenshot…).
+    Script(ScriptArgs),
     /// Describe volume files: format, dims, channels, time points, sample type, spacing, value range.
     Info(InfoArgs),
     /// Convert a volume file to another format (.tif/.tiff, .nrrd/.nhdr); voxel values unchanged.
@@ -446,6 +449,17 @@ pub enum Compress {
     Lzw,
     /// Deflate with predictor (TIFF) or gzip (NRRD).
     Deflate,
+}
+
+/// `script` options.
+#[derive(Debug, Args)]
+pub struct ScriptArgs {
+    /// The script (README "script"): `{ "size": [w, h], "actions": [ { "action": … }, … ] }`.
+    #[arg(value_name = "FILE.json")]
+    pub script: PathBuf,
+    /// Print the log as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `bench` options.

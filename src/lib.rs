@@ -24,6 +24,7 @@
 //! Dependencies point one way: model modules never import `gpu` or `compute`.
 
 pub mod analysis;
+pub mod app;
 pub mod assets;
 pub mod batch;
 pub mod bench;

@@ -47,6 +47,8 @@ mod project;
 mod render_target;
 #[path = "it/renderer.rs"]
 mod renderer;
+#[path = "it/script.rs"]
+mod script;
 #[path = "it/segment.rs"]
 mod segment;
 #[path = "it/shaders.rs"]

@@ -8,7 +8,8 @@ mod doctor_cmd;
 mod filter_cmd;
 mod info_cmd;
 mod project_cmd;
-mod render_cmd;
+pub(crate) mod render_cmd;
+mod script_cmd;
 mod segment_cmd;
 
 use crate::assets::Assets;
@@ -25,6 +26,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match &cli.command {
         Command::Doctor(a) => doctor_cmd::run(&cli, a, &assets),
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
+        Command::Script(a) => script_cmd::run(&cli, a, &assets),
         Command::Bench(a) => {
             let backend = cli.gl.resolve(false);
             let backend = if backend == crate::gpu::GlBackend::Window {

@@ -76,7 +76,7 @@ fn default_color(i: usize, n: usize) -> [f64; 3] {
 }
 
 /// The channels of `inputs` (headers read now, voxels when drawn).
-fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scene> {
+pub(crate) fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scene> {
     let mut sources = Vec::new();
     for path in inputs {
         let ds = Arc::new(crate::io::open(path)?);

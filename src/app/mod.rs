@@ -1,0 +1,10 @@
+//! The application core the desktop UI drives: a state (scene, selected channel, brush
+//! selectors) and the commands that change it. Panels emit [`AppCommand`]s and never touch GL;
+//! the same commands come from `fluorender script FILE`, which is how the app is driven without a
+//! person (and how the UI is tested).
+
+mod command;
+mod state;
+
+pub use command::{AppCommand, Script};
+pub use state::{AppState, CommandOutcome};
