@@ -279,22 +279,7 @@ pub fn hue_degrees(c: [f64; 3]) -> f64 {
     h.rem_euclid(360.0)
 }
 
-/// HSV (h in degrees) to RGB.
-pub fn hsv_to_rgb(h: f64, s: f64, v: f64) -> [f64; 3] {
-    let c = v * s;
-    let hp = h / 60.0;
-    let x = c * (1.0 - ((hp % 2.0) - 1.0).abs());
-    let (r, g, b) = match hp as u32 {
-        0 => (c, x, 0.0),
-        1 => (x, c, 0.0),
-        2 => (0.0, c, x),
-        3 => (0.0, x, c),
-        4 => (x, 0.0, c),
-        _ => (c, 0.0, x),
-    };
-    let m = v - c;
-    [r + m, g + m, b + m]
-}
+pub use crate::volume::color::hsv_to_rgb;
 
 #[cfg(test)]
 mod tests {

@@ -263,20 +263,8 @@ impl DemoAtlas {
 
     /// Display colour of channel `index`: hues spread by the golden angle.
     pub fn color(&self, index: usize) -> [f32; 3] {
-        let h = (index as f64 * 0.618_033_988_749_895).fract() * 6.0;
-        let (s, v) = (0.75, 1.0);
-        let c = v * s;
-        let x = c * (1.0 - ((h % 2.0) - 1.0).abs());
-        let (r, g, b) = match h as u32 {
-            0 => (c, x, 0.0),
-            1 => (x, c, 0.0),
-            2 => (0.0, c, x),
-            3 => (0.0, x, c),
-            4 => (x, 0.0, c),
-            _ => (c, 0.0, x),
-        };
-        let m = v - c;
-        [(r + m) as f32, (g + m) as f32, (b + m) as f32]
+        let h = (index as f64 * 0.618_033_988_749_895).fract() * 360.0;
+        super::color::hsv_to_rgb(h, 0.75, 1.0).map(|c| c as f32)
     }
 
     /// Generates channel `index` (0-based), cropped to its signal.

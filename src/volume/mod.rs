@@ -6,6 +6,7 @@
 //! threshold, offset and brush parameter is expressed in.
 
 pub mod brick;
+pub mod color;
 pub mod dataset;
 pub mod demo;
 pub mod histogram;
