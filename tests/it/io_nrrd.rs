@@ -2,7 +2,7 @@
 //! raw/gzip/bzip2/ascii, detached header, space directions, 4-D with the channel axis first
 //! and last; the real pynrrd test files' byte skip rules; side files and time sequences.
 
-use crate::io_real::{crc, data_dir};
+use crate::io_real::{check_rows, data_dir, Row};
 use crate::support::scratch;
 use fluorender::io;
 use fluorender::volume::{LabelVolume, Mask, SampleType, Volume, Voxels};
@@ -11,15 +11,6 @@ use std::path::PathBuf;
 fn dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/nrrd"))
 }
-
-type Row = (
-    &'static str,
-    [u32; 3],
-    usize,
-    usize,
-    SampleType,
-    &'static [&'static [u32]],
-);
 
 const EXPECTED: &[Row] = &[
     (
@@ -170,41 +161,7 @@ const EXPECTED: &[Row] = &[
 
 #[test]
 fn nrrd_variants_decode_as_pynrrd_does() {
-    let mut failures = Vec::new();
-    for &(name, dims, nc, nt, st, crcs) in EXPECTED {
-        let ds = match io::open(&dir().join(name)) {
-            Ok(d) => d,
-            Err(e) => {
-                failures.push(format!("{name}: {e}"));
-                continue;
-            }
-        };
-        let i = &ds.info;
-        let got = (
-            i.channels.len(),
-            i.time_points,
-            i.channels[0].dims,
-            i.channels[0].sample_type,
-        );
-        if got != (nc, nt, dims, st) {
-            failures.push(format!(
-                "{name}: got {got:?}, want {:?}",
-                (nc, nt, dims, st)
-            ));
-            continue;
-        }
-        for (c, per_t) in crcs.iter().enumerate() {
-            match ds.read(c, 0) {
-                Ok(v) if crc(&v.voxels) == per_t[0] => {}
-                Ok(v) => failures.push(format!(
-                    "{name} c{c}: crc {} want {}",
-                    crc(&v.voxels),
-                    per_t[0]
-                )),
-                Err(e) => failures.push(format!("{name} c{c}: {e}")),
-            }
-        }
-    }
+    let failures = check_rows(&dir(), EXPECTED);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

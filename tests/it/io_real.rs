@@ -35,7 +35,8 @@ pub fn crc(v: &Voxels) -> u32 {
     c.sum()
 }
 
-type Row = (
+/// (file, dims, channels, time points, sample type, CRC per channel per time point).
+pub type Row = (
     &'static str,
     [u32; 3],
     usize,
@@ -43,6 +44,52 @@ type Row = (
     SampleType,
     &'static [&'static [u32]],
 );
+
+/// Opens every row's file under `dir` and compares shape, type and every voxel's CRC; returns
+/// one line per mismatch.
+pub fn check_rows(dir: &std::path::Path, rows: &[Row]) -> Vec<String> {
+    let mut failures = Vec::new();
+    for &(rel, dims, nc, nt, st, crcs) in rows {
+        let ds = match io::open(&dir.join(rel)) {
+            Ok(d) => d,
+            Err(e) => {
+                failures.push(format!("{rel}: {e}"));
+                continue;
+            }
+        };
+        let i = &ds.info;
+        if i.channels.len() != nc
+            || i.time_points != nt
+            || i.channels[0].dims != dims
+            || i.channels[0].sample_type != st
+        {
+            failures.push(format!(
+                "{rel}: got {} ch × {} t of {:?} {:?}, want {nc} × {nt} of {dims:?} {st:?}",
+                i.channels.len(),
+                i.time_points,
+                i.channels[0].dims,
+                i.channels[0].sample_type
+            ));
+            continue;
+        }
+        for (c, per_t) in crcs.iter().enumerate() {
+            for (t, &want) in per_t.iter().enumerate() {
+                match ds.read(c, t) {
+                    Ok(v) => {
+                        let got = crc(&v.voxels);
+                        if got != want {
+                            failures.push(format!(
+                                "{rel}: channel {c} time {t}: crc {got}, want {want}"
+                            ));
+                        }
+                    }
+                    Err(e) => failures.push(format!("{rel}: channel {c} time {t}: {e}")),
+                }
+            }
+        }
+    }
+    failures
+}
 
 /// (file, dims, channels, time points, type, crc[channel][time]) from tifffile / pynrrd.
 const EXPECTED: &[Row] = &[
@@ -350,47 +397,7 @@ const EXPECTED: &[Row] = &[
 #[test]
 fn every_real_file_decodes_as_tifffile_and_pynrrd_do() {
     let Some(dir) = data_dir() else { return };
-    let mut failures = Vec::new();
-    for &(rel, dims, nc, nt, st, crcs) in EXPECTED {
-        let p = dir.join(rel);
-        let ds = match io::open(&p) {
-            Ok(d) => d,
-            Err(e) => {
-                failures.push(format!("{rel}: {e}"));
-                continue;
-            }
-        };
-        let i = &ds.info;
-        if i.channels.len() != nc
-            || i.time_points != nt
-            || i.channels[0].dims != dims
-            || i.channels[0].sample_type != st
-        {
-            failures.push(format!(
-                "{rel}: got {} ch × {} t of {:?} {:?}, want {nc} × {nt} of {dims:?} {st:?}",
-                i.channels.len(),
-                i.time_points,
-                i.channels[0].dims,
-                i.channels[0].sample_type
-            ));
-            continue;
-        }
-        for (c, per_t) in crcs.iter().enumerate() {
-            for (t, &want) in per_t.iter().enumerate() {
-                match ds.read(c, t) {
-                    Ok(v) => {
-                        let got = crc(&v.voxels);
-                        if got != want {
-                            failures.push(format!(
-                                "{rel}: channel {c} time {t}: crc {got}, want {want}"
-                            ));
-                        }
-                    }
-                    Err(e) => failures.push(format!("{rel}: channel {c} time {t}: {e}")),
-                }
-            }
-        }
-    }
+    let failures = check_rows(&dir, EXPECTED);
     assert!(
         failures.is_empty(),
         "{} mismatches:\n{}",

@@ -4,7 +4,7 @@
 //! the little-endian samples per channel and time point come from tifffile (after the
 //! documented type mapping: int8 +128, int16 +32768, 32-bit integers and double → f32).
 
-use crate::io_real::crc;
+use crate::io_real::{check_rows, Row};
 use fluorender::io;
 use fluorender::volume::SampleType;
 use std::path::PathBuf;
@@ -12,15 +12,6 @@ use std::path::PathBuf;
 fn dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/tiff"))
 }
-
-type Row = (
-    &'static str,
-    [u32; 3],
-    usize,
-    usize,
-    SampleType,
-    &'static [&'static [u32]],
-);
 
 const EXPECTED: &[Row] = &[
     // One IFD, five planes back to back (ImageJ's > 4 GB layout).
@@ -240,42 +231,7 @@ const EXPECTED: &[Row] = &[
 
 #[test]
 fn tiff_variants_decode_as_tifffile_does() {
-    let mut failures = Vec::new();
-    for &(name, dims, nc, nt, st, crcs) in EXPECTED {
-        let ds = match io::open(&dir().join(name)) {
-            Ok(d) => d,
-            Err(e) => {
-                failures.push(format!("{name}: {e}"));
-                continue;
-            }
-        };
-        let i = &ds.info;
-        let got = (
-            i.channels.len(),
-            i.time_points,
-            i.channels[0].dims,
-            i.channels[0].sample_type,
-        );
-        if got != (nc, nt, dims, st) {
-            failures.push(format!(
-                "{name}: got {got:?}, want {:?}",
-                (nc, nt, dims, st)
-            ));
-            continue;
-        }
-        for (c, per_t) in crcs.iter().enumerate() {
-            for (t, &want) in per_t.iter().enumerate() {
-                match ds.read(c, t) {
-                    Ok(v) if crc(&v.voxels) == want => {}
-                    Ok(v) => failures.push(format!(
-                        "{name} c{c} t{t}: crc {} want {want}",
-                        crc(&v.voxels)
-                    )),
-                    Err(e) => failures.push(format!("{name} c{c} t{t}: {e}")),
-                }
-            }
-        }
-    }
+    let failures = check_rows(&dir(), EXPECTED);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
