@@ -100,20 +100,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
     let ch = &scene.channels[c];
     let src = &ch.source;
     let dims = src.dims();
-    let rate = slicing::effective_rate(
-        ch.settings.sample_rate,
-        slicing::RateContext {
-            interactive: settings.interactive,
-            capture: settings.capture,
-            voxels: dims.iter().map(|&d| d as u64).product(),
-        },
-    );
-    let u = VolumeUniforms::new(
-        &ch.settings,
-        transfer::scalar_scale(src.sample_type(), src.max_value()),
-        rate,
-    )
-    .with_extent(dims, src.spacing());
+    let (u, _) = super::volume_renderer::channel_uniforms(ch, settings);
     let bricks = brick::bricks(dims, settings.brick_size);
     let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
     let s = &ch.settings;
@@ -170,22 +157,9 @@ fn render_unit(
     let first = &scene.channels[channels[0]];
     let (dims, spacing) = (first.source.dims(), first.source.spacing());
     let (dir, _) = view_dirs(scene, dims, spacing);
-    let rate0 = slicing::effective_rate(
-        first.settings.sample_rate,
-        slicing::RateContext {
-            interactive: settings.interactive,
-            capture: settings.capture,
-            voxels: dims.iter().map(|&d| d as u64).product(),
-        },
-    );
+    let rate0 = super::volume_renderer::channel_rate(first, settings);
     let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
-    let eye = if scene.camera.perspective {
-        let m = (scene.camera.view() * scene.camera.model(dims, spacing)).inverse();
-        let e = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
-        Some(DVec3::new(e.x, e.y, e.z) / e.w)
-    } else {
-        None
-    };
+    let eye = super::volume_renderer::eye_in_unit(scene, dims, spacing);
     let order = slicing::sort_bricks_back_to_front(&preps[0].bricks, dir, eye);
     let inv = preps[0].clip_from_unit.inverse();
     let mip = preps[0].mip;

@@ -574,13 +574,7 @@ impl VolumeRenderer {
         let (dims, spacing) = (src.dims(), src.spacing());
         let bricks = self.layout(dims);
         let (dir, _) = view_dirs(scene, dims, spacing);
-        let eye = if scene.camera.perspective {
-            let m = (scene.camera.view() * scene.camera.model(dims, spacing)).inverse();
-            let e = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
-            Some(DVec3::new(e.x, e.y, e.z) / e.w)
-        } else {
-            None
-        };
+        let eye = eye_in_unit(scene, dims, spacing);
         let order = slicing::sort_bricks_back_to_front(&bricks, dir, eye);
         let Some(q) = quota else { return order };
         if q >= order.len() {
@@ -689,22 +683,7 @@ impl VolumeRenderer {
     }
 
     fn uniforms(&self, scene: &Scene, c: usize) -> (VolumeUniforms, f64) {
-        let ch = &scene.channels[c];
-        let src = &ch.source;
-        let dims = src.dims();
-        let rate = slicing::effective_rate(
-            ch.settings.sample_rate,
-            RateContext {
-                interactive: self.settings.interactive,
-                capture: self.settings.capture,
-                voxels: dims.iter().map(|&d| d as u64).product(),
-            },
-        );
-        let ss = transfer::scalar_scale(src.sample_type(), src.max_value());
-        (
-            VolumeUniforms::new(&ch.settings, ss, rate).with_extent(dims, src.spacing()),
-            rate,
-        )
+        channel_uniforms(&scene.channels[c], &self.settings)
     }
 
     /// Sets every per-channel uniform of `program` for channel `c`.
@@ -1086,6 +1065,44 @@ fn set_tone(p: &Program, t: &ToneMap) {
         "loc2",
         [t.hdr[0] as f32, t.hdr[1] as f32, t.hdr[2] as f32, 0.0],
     );
+}
+
+/// A channel's effective sample rate (§2.3: its own rate × the interactive, capture and
+/// data-size multipliers).
+pub fn channel_rate(ch: &crate::scene::SceneChannel, settings: &RendererSettings) -> f64 {
+    slicing::effective_rate(
+        ch.settings.sample_rate,
+        RateContext {
+            interactive: settings.interactive,
+            capture: settings.capture,
+            voxels: ch.source.dims().iter().map(|&d| d as u64).product(),
+        },
+    )
+}
+
+/// What the volume shader sees of a channel, and its effective sample rate.
+pub fn channel_uniforms(
+    ch: &crate::scene::SceneChannel,
+    settings: &RendererSettings,
+) -> (VolumeUniforms, f64) {
+    let src = &ch.source;
+    let rate = channel_rate(ch, settings);
+    let ss = transfer::scalar_scale(src.sample_type(), src.max_value());
+    (
+        VolumeUniforms::new(&ch.settings, ss, rate).with_extent(src.dims(), src.spacing()),
+        rate,
+    )
+}
+
+/// The eye in unit volume coordinates for a perspective camera (bricks then sort by distance
+/// to it); `None` for orthographic.
+pub fn eye_in_unit(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> Option<DVec3> {
+    if !scene.camera.perspective {
+        return None;
+    }
+    let m = (scene.camera.view() * scene.camera.model(dims, spacing)).inverse();
+    let e = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
+    Some(DVec3::new(e.x, e.y, e.z) / e.w)
 }
 
 /// (slicing direction in unit coordinates, snapped; light direction in object space).
