@@ -290,6 +290,25 @@ struct Progress {
     output_partial: bool,
 }
 
+/// A channel's view-dependent uniforms: model-view, light direction, fog range.
+struct ChannelView {
+    mv: DMat4,
+    light: DVec3,
+    fog: (f64, f64),
+}
+
+impl ChannelView {
+    fn of(scene: &Scene, c: usize) -> Self {
+        let src = &scene.channels[c].source;
+        let (dims, spacing) = (src.dims(), src.spacing());
+        Self {
+            mv: scene.camera.view() * scene.camera.model(dims, spacing),
+            light: view_dirs(scene, dims, spacing).1,
+            fog: fog_range(scene, dims, spacing),
+        }
+    }
+}
+
 /// Channel-independent geometry of one frame.
 #[derive(Clone, Copy, Debug)]
 struct FrameGeometry {
@@ -694,11 +713,10 @@ impl VolumeRenderer {
         c: usize,
         u: &VolumeUniforms,
         g: FrameGeometry,
+        view: &ChannelView,
     ) {
-        let src = &scene.channels[c].source;
-        let (dims, spacing) = (src.dims(), src.spacing());
-        let mv = scene.camera.view() * scene.camera.model(dims, spacing);
-        let (_, light) = view_dirs(scene, dims, spacing);
+        let spacing = scene.channels[c].source.spacing();
+        let (mv, light, (fs, fe)) = (view.mv, view.light, view.fog);
         program.use_program();
         program.set_i32("tex0", 0);
         program.set_i32("tex2", 2);
@@ -722,7 +740,6 @@ impl VolumeRenderer {
             [spacing[0] as f32, spacing[1] as f32, spacing[2] as f32, 0.0],
         );
         program.set_vec4("loc6", v4(u.loc6));
-        let (fs, fe) = fog_range(scene, dims, spacing);
         program.set_vec4(
             "loc8",
             [scene.fog.intensity as f32, fs as f32, fe as f32, 0.0],
@@ -883,7 +900,7 @@ impl VolumeRenderer {
         gpu.set_blend(Some(if mip { Blend::MAX } else { Blend::OVER }));
         if draws.len() == 1 {
             let (c, u, program) = &draws[0];
-            self.set_channel_uniforms(program, scene, *c, u, g);
+            self.set_channel_uniforms(program, scene, *c, u, g, &ChannelView::of(scene, *c));
             self.bind_brick(gpu, program, scene, *c, b, u)?;
             self.slice_vao
                 .draw(glow::TRIANGLES, 0, (verts.len() / 6) as i32);
@@ -898,7 +915,7 @@ impl VolumeRenderer {
                 let dp = self.program_for(gpu, key)?;
                 self.depth.bind();
                 gpu.set_blend(Some(Blend::ADD));
-                self.set_channel_uniforms(&dp, scene, *c, u, g);
+                self.set_channel_uniforms(&dp, scene, *c, u, g, &ChannelView::of(scene, *c));
                 self.bind_brick(gpu, &dp, scene, *c, b, u)?;
                 self.slice_vao
                     .draw(glow::TRIANGLES, 0, (verts.len() / 6) as i32);
@@ -908,7 +925,14 @@ impl VolumeRenderer {
             // Depth mode: each slice of this brick, for each channel in turn (§2.13).
             for &(start, count) in &ranges {
                 for (c, u, program) in &draws {
-                    self.set_channel_uniforms(program, scene, *c, u, g);
+                    self.set_channel_uniforms(
+                        program,
+                        scene,
+                        *c,
+                        u,
+                        g,
+                        &ChannelView::of(scene, *c),
+                    );
                     self.bind_brick(gpu, program, scene, *c, b, u)?;
                     self.slice_vao.draw(glow::TRIANGLES, start, count);
                     stats.slices += 1;
