@@ -37,6 +37,9 @@ pub struct TexturePool {
     budget_bytes: u64,
     used_bytes: u64,
     staging: Vec<u8>,
+    /// The brick whose voxels `staging` holds (read for the empty-brick test, reused by the
+    /// upload that follows instead of reading the source twice).
+    staged: Option<BrickKey>,
     /// What happened so far.
     pub stats: PoolStats,
 }
@@ -61,6 +64,7 @@ impl TexturePool {
             budget_bytes: (budget_mb.max(1.0 / 1024.0) * 1024.0 * 1024.0) as u64,
             used_bytes: 0,
             staging: Vec::new(),
+            staged: None,
             stats: PoolStats::default(),
         }
     }
@@ -192,11 +196,20 @@ impl TexturePool {
         }
     }
 
-    /// Reads a brick's voxels from `source` into the staging buffer and returns them.
-    pub fn read_brick<'a>(&'a mut self, source: &dyn VoxelSource, brick: &Brick) -> &'a [u8] {
+    /// Reads brick `key`'s voxels from `source` into the staging buffer (unless it holds them
+    /// already) and returns them.
+    pub fn read_brick<'a>(
+        &'a mut self,
+        key: BrickKey,
+        source: &dyn VoxelSource,
+        brick: &Brick,
+    ) -> &'a [u8] {
         let n = brick.voxels.voxel_count() * source.sample_type().bytes();
-        self.staging.resize(n, 0);
-        source.read_box(&brick.voxels, &mut self.staging[..n]);
+        if self.staged != Some(key) || self.staging.len() != n {
+            self.staging.resize(n, 0);
+            source.read_box(&brick.voxels, &mut self.staging[..n]);
+            self.staged = Some(key);
+        }
         &self.staging[..n]
     }
 
@@ -232,13 +245,8 @@ impl TexturePool {
                     None => break,
                 }
             }
-            let mut staging = std::mem::take(&mut self.staging);
-            let n = brick.voxels.voxel_count() * source.sample_type().bytes();
-            staging.resize(n, 0);
-            source.read_box(&brick.voxels, &mut staging[..n]);
-            let tex = Texture3d::new(gpu.gl(), brick.voxels.size, fmt, Some(&staging[..n]));
-            self.staging = staging;
-            let tex = tex?;
+            self.read_brick(key, source, brick);
+            let tex = Texture3d::new(gpu.gl(), brick.voxels.size, fmt, Some(&self.staging))?;
             self.used_bytes += bytes;
             self.stats.uploads += 1;
             self.stats.uploaded_bytes += bytes;

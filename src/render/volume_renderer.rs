@@ -671,7 +671,7 @@ impl VolumeRenderer {
             Some(e) => e,
             None => self
                 .pool
-                .read_brick(src.as_ref(), b)
+                .read_brick((c, b.index), src.as_ref(), b)
                 .iter()
                 .all(|&v| v == 0),
         };
