@@ -6,11 +6,20 @@ use std::path::PathBuf;
 
 /// FluoRender in Rust: many-channel fluorescence volume rendering and freehand segmentation.
 ///
-/// Every operation runs headless from the command line. Exit status: 0 success, 1 runtime
-/// error, 2 usage error.
+/// Without a subcommand, opens the desktop window on FILES (volumes, or one .vrp project) or,
+/// with none, on the embedded demo atlas. Every operation also runs headless through a
+/// subcommand. Exit status: 0 success, 1 runtime error, 2 usage error.
 #[derive(Debug, Parser)]
-#[command(name = "fluorender", version, propagate_version = true)]
+#[command(
+    name = "fluorender",
+    version,
+    propagate_version = true,
+    subcommand_negates_reqs = true
+)]
 pub struct Cli {
+    /// The desktop window's options (when no subcommand is given).
+    #[command(flatten)]
+    pub desktop: DesktopArgs,
     /// Log level on stderr.
     #[arg(long, global = true, value_enum, default_value_t = LogLevel::Warn, value_name = "LEVEL")]
     pub log: LogLevel,
@@ -31,9 +40,36 @@ pub struct Cli {
     /// the binary (for editing them without rebuilding; e.g. `--asset-dir .` in the repository).
     #[arg(long, global = true, env = "FLUORENDER_ASSET_DIR", value_name = "DIR")]
     pub asset_dir: Option<PathBuf>,
-    /// What to do.
+    /// What to do (none: open the desktop window).
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+}
+
+/// Options of the desktop window (`fluorender [FILES]`).
+#[derive(Debug, Args)]
+pub struct DesktopArgs {
+    /// Volume files (TIFF, NRRD…) or one FluoRender project (.vrp) to open; none opens the
+    /// embedded demo atlas.
+    #[arg(value_name = "FILES")]
+    pub files: Vec<PathBuf>,
+    /// Run a JSON script of UI actions in the window (the `script` subcommand's format; its
+    /// `size` is the render view's size), one action per frame once the previous action's
+    /// frame has finished drawing; exit when it ends (status 1 if an action failed).
+    #[arg(long, value_name = "FILE")]
+    pub script: Option<PathBuf>,
+    /// Close the window after N frames (and after the script, if any).
+    #[arg(long, value_name = "N")]
+    pub exit_after_frames: Option<u64>,
+    /// Window size in pixels (default 1400x900, or what the script's view size needs).
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub window_size: Option<(u32, u32)>,
+    /// Largest brick edge in voxels (FluoRender's streaming default 256).
+    #[arg(long, default_value_t = 256, value_name = "N")]
+    pub brick_size: u32,
+    /// Time budget of one frame in ms (FluoRender `up_time`): the view draws what fits and
+    /// refines over the next frames.
+    #[arg(long = "up-time", default_value_t = 100.0, value_name = "MS")]
+    pub up_time_ms: f64,
 }
 
 /// `--log` levels.

@@ -38,4 +38,5 @@ pub mod project;
 pub mod render;
 pub mod scene;
 pub mod segment;
+pub mod ui;
 pub mod volume;

@@ -83,6 +83,10 @@ pub enum AppCommand {
         /// Threshold, normalized (default 0.3).
         #[serde(default = "default_threshold")]
         threshold: f64,
+        /// Every brush parameter (the brush panel sends these); when given, its threshold
+        /// replaces `threshold`.
+        #[serde(default)]
+        params: Option<crate::segment::BrushParams>,
     },
     /// Undo the last brush operation of the current channel.
     Undo,
@@ -98,6 +102,105 @@ pub enum AppCommand {
         /// File.
         path: PathBuf,
     },
+    /// Replace every render setting of a channel (the properties panel).
+    SetChannelSettings {
+        /// Channel index.
+        channel: usize,
+        /// The new settings.
+        settings: Box<crate::scene::ChannelSettings>,
+    },
+    /// Change a group: its mix mode, 2-D adjustment (also set on its channels, as FluoRender
+    /// does), visibility or name; fields left out stay.
+    SetGroup {
+        /// Group index.
+        group: usize,
+        /// Mix mode.
+        #[serde(default)]
+        mix: Option<crate::scene::MixMode>,
+        /// 2-D adjustment.
+        #[serde(default)]
+        tone: Option<crate::scene::ToneMap>,
+        /// Drawn.
+        #[serde(default)]
+        visible: Option<bool>,
+        /// Name.
+        #[serde(default)]
+        name: Option<String>,
+    },
+    /// Add an empty group at the end of the layer list.
+    AddGroup,
+    /// Move a channel to `position` in group `group`'s list (drag in the layer tree).
+    MoveChannel {
+        /// Channel index.
+        channel: usize,
+        /// Target group.
+        group: usize,
+        /// Position in the target group's list (clamped).
+        position: usize,
+    },
+    /// Change view settings; fields left out stay.
+    SetView {
+        /// View mix mode.
+        #[serde(default)]
+        mix: Option<crate::scene::MixMode>,
+        /// Background colour.
+        #[serde(default)]
+        background: Option<[f64; 3]>,
+        /// View-level 2-D adjustment.
+        #[serde(default)]
+        tone: Option<crate::scene::ToneMap>,
+        /// Depth attenuation.
+        #[serde(default)]
+        fog: Option<crate::scene::Fog>,
+        /// Perspective projection.
+        #[serde(default)]
+        perspective: Option<bool>,
+        /// Perspective angle of view, degrees.
+        #[serde(default)]
+        aov: Option<f64>,
+    },
+    /// Put the camera back to the default view of the first channel.
+    ResetView,
+    /// Set the brush tool (mode, radii, iterations, parameters) the view's painting uses.
+    SetBrush {
+        /// The tool.
+        brush: super::BrushTool,
+    },
+    /// Save the whole desktop window, panels included, as a PNG (desktop only).
+    WindowScreenshot {
+        /// File.
+        path: PathBuf,
+    },
+    /// Bring a tab of the tool panel to the front (desktop only): `properties`, `output`,
+    /// `view`, `brush`, or a later panel's name in lower case.
+    ShowPanel {
+        /// Tab name.
+        panel: String,
+    },
+    /// Set FluoRender 2.34's automatic threshold of the current channel as the brush threshold.
+    AutoThreshold,
+    /// Extract the current channel's selection into a new channel (`delete`: the channel
+    /// without the selection, FluoRender's "Delete").
+    Extract {
+        /// Delete instead of extract.
+        #[serde(default)]
+        delete: bool,
+    },
+}
+
+impl AppCommand {
+    /// Whether the command only looks (screenshots, saving) and leaves the scene as it was.
+    pub fn keeps_scene(&self) -> bool {
+        matches!(
+            self,
+            AppCommand::Screenshot { .. }
+                | AppCommand::SaveMask { .. }
+                | AppCommand::SelectChannel { .. }
+                | AppCommand::SetBrush { .. }
+                | AppCommand::WindowScreenshot { .. }
+                | AppCommand::ShowPanel { .. }
+        )
+    }
 }
 
 fn default_demo() -> usize {

@@ -4,7 +4,9 @@
 //! person (and how the UI is tested).
 
 mod command;
+pub mod desktop;
+pub mod jobs;
 mod state;
 
 pub use command::{AppCommand, Script};
-pub use state::{AppState, CommandOutcome};
+pub use state::{AppState, BrushTool, CommandOutcome};

@@ -25,7 +25,8 @@ pub struct CommandOutcome {
 }
 
 impl CommandOutcome {
-    fn text(s: impl Into<String>) -> Self {
+    /// An outcome that is only a log line.
+    pub fn text(s: impl Into<String>) -> Self {
         Self {
             description: s.into(),
             dirty: None,
@@ -44,7 +45,40 @@ pub struct AppState {
     pub size: [u32; 2],
     /// Renderer settings for screenshots.
     pub settings: RendererSettings,
+    /// The brush panel's tool: mode, radii, iterations and parameters.
+    pub brush: BrushTool,
+    /// Something changed since the last load or save (closing asks first).
+    pub modified: bool,
     selectors: HashMap<usize, Selector>,
+}
+
+/// The brush tool as the brush panel sets it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct BrushTool {
+    /// Mode of the next stroke.
+    pub mode: crate::segment::SelectMode,
+    /// Seed radius, pixels (FluoRender `brush_size1`, default 10).
+    pub r1: f64,
+    /// Grow radius, pixels (`brush_size2`, default 30).
+    pub r2: f64,
+    /// Diffusion iterations (`brush_iter`, default 10; FluoRender's "weak/normal/strong" are
+    /// 10/30/60).
+    pub iterations: u32,
+    /// Parameters (threshold, edge detect, occlusion test…).
+    pub params: BrushParams,
+}
+
+impl Default for BrushTool {
+    fn default() -> Self {
+        Self {
+            mode: crate::segment::SelectMode::Select,
+            r1: 10.0,
+            r2: 30.0,
+            iterations: 10,
+            params: BrushParams::default(),
+        }
+    }
 }
 
 impl AppState {
@@ -58,14 +92,136 @@ impl AppState {
                 brick_size: 64,
                 ..RendererSettings::default()
             },
+            brush: BrushTool::default(),
+            modified: false,
             selectors: HashMap::new(),
         }
     }
 
-    fn replace_scene(&mut self, scene: Scene) {
+    /// Replaces the scene (after a load): selection, brush selectors and undo history go.
+    pub fn replace_scene(&mut self, scene: Scene) {
         self.scene = scene;
         self.selected = 0;
         self.selectors.clear();
+        self.modified = false;
+    }
+
+    /// The part of a long command (load, extract) that may run off the UI thread, or `None`
+    /// for a command that is applied at once. The returned work reads only what it captured;
+    /// the state changes when its result is applied.
+    pub fn prepare(&self, cmd: &AppCommand) -> Option<anyhow::Result<super::jobs::Work>> {
+        use super::jobs::{Apply, JobCtx, Work};
+        Some(Ok(match cmd.clone() {
+            AppCommand::LoadDemo { channels } => {
+                if !(1..=1024).contains(&channels) {
+                    return Some(Err(anyhow::anyhow!(
+                        "load-demo: {channels} channels is outside 1..=1024"
+                    )));
+                }
+                Box::new(move |ctx: &JobCtx| {
+                    ctx.progress(
+                        0.0,
+                        format!("generating the demo atlas ({channels} channels)"),
+                    );
+                    let scene =
+                        Scene::demo(&crate::volume::demo::DemoAtlas::with_channels(channels));
+                    ctx.check()?;
+                    Ok(Box::new(move |s: &mut AppState| {
+                        s.replace_scene(scene);
+                        Ok(CommandOutcome::text(format!(
+                            "loaded the demo atlas ({channels} channels)"
+                        )))
+                    }) as Apply)
+                }) as Work
+            }
+            AppCommand::Load { paths } => Box::new(move |ctx: &JobCtx| {
+                let mut channels = Vec::new();
+                for (i, p) in paths.iter().enumerate() {
+                    ctx.check()?;
+                    ctx.progress(
+                        i as f64 / paths.len().max(1) as f64,
+                        format!("reading {}", p.display()),
+                    );
+                    let one = crate::batch::render_cmd::file_scene(std::slice::from_ref(p), 0)?;
+                    channels.extend(one.channels);
+                }
+                ctx.check()?;
+                let scene = Scene::new(channels);
+                Ok(Box::new(move |s: &mut AppState| {
+                    s.replace_scene(scene);
+                    Ok(CommandOutcome::text(format!(
+                        "loaded {} channel(s)",
+                        s.scene.channels.len()
+                    )))
+                }) as Apply)
+            }),
+            AppCommand::OpenProject { path } => Box::new(move |ctx: &JobCtx| {
+                ctx.progress(0.0, format!("opening {}", path.display()));
+                let mut p = crate::project::open(&path)?;
+                ctx.check()?;
+                let loaded = p.load_scene();
+                ctx.check()?;
+                Ok(Box::new(move |s: &mut AppState| {
+                    for m in &loaded.missing {
+                        tracing::warn!("{}: {m}", path.display());
+                    }
+                    let missing = loaded.missing.len();
+                    s.replace_scene(loaded.scene);
+                    Ok(CommandOutcome::text(format!(
+                        "opened {} ({} channels{})",
+                        path.display(),
+                        s.scene.channels.len(),
+                        if missing > 0 {
+                            format!(", {missing} volume(s) not found: see the log")
+                        } else {
+                            String::new()
+                        }
+                    )))
+                }) as Apply)
+            }),
+            AppCommand::Extract { delete } => {
+                let c = match self.channel(None) {
+                    Ok(c) => c,
+                    Err(e) => return Some(Err(e)),
+                };
+                let Some(mask) = self.scene.masks.get(&c).map(|m| m.mask.clone()) else {
+                    return Some(Err(anyhow::anyhow!(
+                        "channel {c} has no selection to {}: paint one with the brush first",
+                        if delete { "delete" } else { "extract" }
+                    )));
+                };
+                let ch = self.scene.channels[c].clone();
+                Box::new(move |ctx: &JobCtx| {
+                    ctx.progress(0.0, format!("reading {}", ch.name));
+                    let vol = crate::segment::selector::volume_of(&ch);
+                    ctx.check()?;
+                    ctx.progress(0.5, if delete { "deleting" } else { "extracting" });
+                    Ok(Box::new(move |s: &mut AppState| {
+                        if s.scene.channels.get(c).map(|x| &x.name) != Some(&ch.name) {
+                            bail!("the scene changed while extracting; nothing was added");
+                        }
+                        let n = crate::segment::extract::add_to_scene(
+                            &mut s.scene,
+                            c,
+                            &vol,
+                            &mask,
+                            delete,
+                        )?;
+                        s.modified = true;
+                        Ok(CommandOutcome::text(format!(
+                            "{} channel {c} into channel {n} ({})",
+                            if delete {
+                                "deleted the selection of"
+                            } else {
+                                "extracted"
+                            },
+                            s.scene.channels[n].name
+                        )))
+                    }) as Apply)
+                })
+            }
+            _ => return None,
+        }))
     }
 
     fn channel(&self, c: Option<usize>) -> anyhow::Result<usize> {
@@ -102,7 +258,8 @@ impl AppState {
         Ok(n)
     }
 
-    /// Applies one command. Screenshots need `gpu` (and create the renderer on first use).
+    /// Applies one command. Long ones ([`Self::prepare`]) run to their end on this thread;
+    /// screenshots need `gpu` (and create the renderer on first use).
     pub fn apply(
         &mut self,
         cmd: &AppCommand,
@@ -110,33 +267,26 @@ impl AppState {
         assets: &crate::assets::Assets,
         renderer: &mut Option<VolumeRenderer>,
     ) -> anyhow::Result<CommandOutcome> {
+        if let Some(work) = self.prepare(cmd) {
+            let apply = work?(&super::jobs::JobCtx::default())?;
+            return apply(self);
+        }
+        let outcome = self.apply_now(cmd, gpu, assets, renderer)?;
+        if !cmd.keeps_scene() {
+            self.modified = true;
+        }
+        Ok(outcome)
+    }
+
+    /// Applies a command that [`Self::prepare`] does not take.
+    fn apply_now(
+        &mut self,
+        cmd: &AppCommand,
+        gpu: Option<&GpuContext>,
+        assets: &crate::assets::Assets,
+        renderer: &mut Option<VolumeRenderer>,
+    ) -> anyhow::Result<CommandOutcome> {
         Ok(match cmd {
-            AppCommand::LoadDemo { channels } => {
-                if !(1..=1024).contains(channels) {
-                    bail!("load-demo: {channels} channels is outside 1..=1024");
-                }
-                self.replace_scene(Scene::demo(&crate::volume::demo::DemoAtlas::with_channels(
-                    *channels,
-                )));
-                CommandOutcome::text(format!("loaded the demo atlas ({channels} channels)"))
-            }
-            AppCommand::Load { paths } => {
-                self.replace_scene(crate::batch::render_cmd::file_scene(paths, 0)?);
-                CommandOutcome::text(format!("loaded {} channel(s)", self.scene.channels.len()))
-            }
-            AppCommand::OpenProject { path } => {
-                let mut p = crate::project::open(path)?;
-                let loaded = p.load_scene();
-                for m in &loaded.missing {
-                    tracing::warn!("{}: {m}", path.display());
-                }
-                self.replace_scene(loaded.scene);
-                CommandOutcome::text(format!(
-                    "opened {} ({} channels)",
-                    path.display(),
-                    self.scene.channels.len()
-                ))
-            }
             AppCommand::SelectChannel { index } => {
                 self.selected = self.channel(Some(*index))?;
                 CommandOutcome::text(format!(
@@ -180,6 +330,7 @@ impl AppState {
                 points,
                 iterations,
                 threshold,
+                params,
             } => {
                 let view = ViewSpec {
                     camera: self.scene.camera.clone(),
@@ -202,10 +353,17 @@ impl AppState {
                         .collect(),
                     iterations: *iterations,
                 };
+                let c = self.channel(None)?;
+                let settings = self.scene.channels[c].settings.clone();
                 let sel = self.selector()?;
-                sel.params = BrushParams {
-                    threshold: *threshold,
-                    ..sel.params
+                // The brush applies the transfer function the view shows now.
+                sel.settings = settings;
+                sel.params = match params {
+                    Some(p) => *p,
+                    None => BrushParams {
+                        threshold: *threshold,
+                        ..sel.params
+                    },
                 };
                 let r = sel.apply(&view, &stroke)?;
                 let n = self.push_mask(r.dirty_box)?;
@@ -269,6 +427,150 @@ impl AppState {
                     st.bricks_drawn,
                     st.ms
                 ))
+            }
+            AppCommand::SetChannelSettings { channel, settings } => {
+                let c = self.channel(Some(*channel))?;
+                self.scene.channels[c].settings = (**settings).clone();
+                CommandOutcome::text(format!("channel {c}: settings changed"))
+            }
+            AppCommand::SetGroup {
+                group,
+                mix,
+                tone,
+                visible,
+                name,
+            } => {
+                let n = self.scene.groups.len();
+                let Some(g) = self.scene.groups.get_mut(*group) else {
+                    bail!("there is no group {group} (the scene has {n})");
+                };
+                if let Some(m) = mix {
+                    g.mix = *m;
+                }
+                if let Some(v) = visible {
+                    g.visible = *v;
+                }
+                if let Some(s) = name {
+                    g.name = s.clone();
+                }
+                if let Some(t) = tone {
+                    self.scene.set_group_tone(*group, *t);
+                }
+                CommandOutcome::text(format!("group {group} changed"))
+            }
+            AppCommand::AddGroup => {
+                let n = self.scene.groups.len() + 1;
+                self.scene.groups.push(crate::scene::Group {
+                    name: format!("Group {n}"),
+                    channels: Vec::new(),
+                    mix: crate::scene::MixMode::Composite,
+                    tone: crate::scene::ToneMap::identity(),
+                    visible: true,
+                });
+                CommandOutcome::text(format!("added group {}", n - 1))
+            }
+            AppCommand::MoveChannel {
+                channel,
+                group,
+                position,
+            } => {
+                let c = self.channel(Some(*channel))?;
+                if *group >= self.scene.groups.len() {
+                    bail!(
+                        "there is no group {group} (the scene has {})",
+                        self.scene.groups.len()
+                    );
+                }
+                // Where it was, so a move within one group lands where it was dropped.
+                let from =
+                    self.scene.groups.iter().enumerate().find_map(|(gi, g)| {
+                        g.channels.iter().position(|&x| x == c).map(|p| (gi, p))
+                    });
+                for g in &mut self.scene.groups {
+                    g.channels.retain(|&x| x != c);
+                }
+                let list = &mut self.scene.groups[*group].channels;
+                let mut at = *position;
+                if let Some((gi, p)) = from {
+                    if gi == *group && p < at {
+                        at -= 1;
+                    }
+                }
+                let at = at.min(list.len());
+                list.insert(at, c);
+                CommandOutcome::text(format!("channel {c} moved to group {group}, position {at}"))
+            }
+            AppCommand::SetView {
+                mix,
+                background,
+                tone,
+                fog,
+                perspective,
+                aov,
+            } => {
+                let sc = &mut self.scene;
+                if let Some(m) = mix {
+                    sc.mix = *m;
+                }
+                if let Some(b) = background {
+                    sc.background = b.map(|v| v.clamp(0.0, 1.0));
+                }
+                if let Some(t) = tone {
+                    sc.tone = *t;
+                }
+                if let Some(f) = fog {
+                    sc.fog = *f;
+                }
+                if let Some(p) = perspective {
+                    sc.camera.perspective = *p;
+                }
+                if let Some(a) = aov {
+                    if !(1.0..=120.0).contains(a) {
+                        bail!("aov {a}° is outside 1..=120");
+                    }
+                    sc.camera.aov = *a;
+                }
+                CommandOutcome::text("view settings changed")
+            }
+            AppCommand::ResetView => {
+                let keep = (self.scene.camera.perspective, self.scene.camera.aov);
+                self.scene.camera = match self.scene.channels.first() {
+                    Some(c) => crate::scene::Camera::fit(c.source.dims(), c.source.spacing()),
+                    None => crate::scene::Camera::fit([1, 1, 1], [1.0; 3]),
+                };
+                (self.scene.camera.perspective, self.scene.camera.aov) = keep;
+                CommandOutcome::text("view reset")
+            }
+            AppCommand::SetBrush { brush } => {
+                if !(brush.r1 > 0.0
+                    && brush.r2 > 0.0
+                    && brush.r1.is_finite()
+                    && brush.r2.is_finite())
+                {
+                    bail!("brush radii {} and {} must be positive", brush.r1, brush.r2);
+                }
+                self.brush = *brush;
+                CommandOutcome::text(format!(
+                    "brush {:?}, radii {:.0}/{:.0} px",
+                    brush.mode, brush.r1, brush.r2
+                ))
+            }
+            AppCommand::AutoThreshold => {
+                let t = self.selector()?.head_threshold()?;
+                self.brush.params.threshold = t;
+                CommandOutcome::text(format!("auto threshold {t:.4}"))
+            }
+            AppCommand::WindowScreenshot { .. } | AppCommand::ShowPanel { .. } => {
+                bail!(
+                    "{} needs the desktop window (`fluorender --script FILE`)",
+                    super::desktop::command_name(cmd)
+                )
+            }
+            AppCommand::LoadDemo { .. }
+            | AppCommand::Load { .. }
+            | AppCommand::OpenProject { .. }
+            | AppCommand::Extract { .. } => {
+                bail!("{cmd:?} runs as a job (AppState::prepare); this is a bug")
             }
         })
     }

@@ -20,10 +20,18 @@ use crate::cli::{Cli, Command};
 #[error("{0}")]
 pub struct UsageError(pub String);
 
+/// Whether `p` names a FluoRender project (`.vrp`).
+pub fn is_project_file(p: &std::path::Path) -> bool {
+    project_cmd::is_project(p)
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     let assets = Assets::from_option(cli.asset_dir.as_deref());
-    match &cli.command {
+    let Some(command) = &cli.command else {
+        return desktop(&cli, &assets);
+    };
+    match command {
         Command::Doctor(a) => doctor_cmd::run(&cli, a, &assets),
         Command::Render(a) => render_cmd::run(&cli, a, &assets),
         Command::Script(a) => script_cmd::run(&cli, a, &assets),
@@ -73,4 +81,51 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Calc(a) => analysis_cmd::calc_run(a),
         Command::Colocalize(a) => analysis_cmd::colocalize_run(a),
     }
+}
+
+/// `fluorender [FILES]`: the desktop window.
+fn desktop(cli: &Cli, assets: &Assets) -> anyhow::Result<()> {
+    let d = &cli.desktop;
+    if !matches!(
+        cli.gl,
+        crate::gpu::GlBackend::Auto | crate::gpu::GlBackend::Window
+    ) {
+        return Err(UsageError(format!(
+            "the desktop window needs a window context; --gl {} is headless (use a subcommand, e.g. `render`)",
+            cli.gl.name()
+        ))
+        .into());
+    }
+    if let Some(f) = d.files.iter().find(|f| !f.exists()) {
+        use clap::CommandFactory as _;
+        let subcommands: Vec<String> = Cli::command()
+            .get_subcommands()
+            .map(|c| c.get_name().to_string())
+            .collect();
+        return Err(UsageError(format!(
+            "{}: no such file, and not a subcommand ({})",
+            f.display(),
+            subcommands.join(", ")
+        ))
+        .into());
+    }
+    if d.brick_size < 8 || d.brick_size > 2048 {
+        return Err(
+            UsageError(format!("--brick-size {} is outside 8..=2048", d.brick_size)).into(),
+        );
+    }
+    if !(d.up_time_ms.is_finite() && d.up_time_ms > 0.0) {
+        return Err(UsageError(format!("--up-time {} must be positive", d.up_time_ms)).into());
+    }
+    crate::app::desktop::run(
+        crate::app::desktop::DesktopOptions {
+            files: d.files.clone(),
+            script: d.script.clone(),
+            exit_after_frames: d.exit_after_frames,
+            size: d.window_size.map(|(w, h)| [w, h]),
+            brick_size: d.brick_size,
+            up_time_ms: d.up_time_ms,
+        },
+        assets,
+    )
 }

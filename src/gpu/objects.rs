@@ -288,6 +288,11 @@ pub struct Texture2d {
 }
 
 impl Texture2d {
+    /// The raw GL name (the desktop shows render targets through imgui by it).
+    pub fn raw(&self) -> u32 {
+        self.handle.0.get()
+    }
+
     /// Allocates a `w`×`h` texture of `format`, optionally filled from `data`, NEAREST filtered.
     pub fn new(
         gl: &Rc<Gl>,

@@ -45,8 +45,14 @@ pub trait WindowApp {
     fn init(&mut self, gpu: &GpuContext) -> anyhow::Result<()>;
     /// Draw one frame into the default framebuffer of size `width`×`height`; the loop swaps after.
     fn frame(&mut self, gpu: &GpuContext, width: u32, height: u32) -> anyhow::Result<FrameControl>;
-    /// A window event (input for the UI); the default ignores it.
-    fn event(&mut self, _event: &WindowEvent) {}
+    /// A window event (input for the UI); the default ignores it. Every event but a redraw
+    /// request is followed by a redraw.
+    fn event(&mut self, _gpu: &GpuContext, _event: &WindowEvent) {}
+    /// The user asked to close the window: `true` closes it now; `false` keeps it open (e.g.
+    /// to ask about unsaved changes first). The default closes.
+    fn close_requested(&mut self) -> bool {
+        true
+    }
 }
 
 struct Handler<'a, A: WindowApp> {
@@ -144,10 +150,15 @@ impl<A: WindowApp> ApplicationHandler for Handler<'_, A> {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        self.app.event(&event);
         let Some(gpu) = self.gpu.as_ref() else { return };
+        self.app.event(gpu, &event);
+        if !matches!(event, WindowEvent::RedrawRequested) {
+            if let Some(w) = gpu.window() {
+                w.request_redraw();
+            }
+        }
         match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::CloseRequested if self.app.close_requested() => event_loop.exit(),
             WindowEvent::Resized(size) => {
                 gpu.resize_surface(size.width, size.height);
                 if let Some(w) = gpu.window() {

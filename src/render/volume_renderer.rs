@@ -409,6 +409,33 @@ impl VolumeRenderer {
         self.size
     }
 
+    /// Resizes the image buffers to `w`×`h` (the window's view was resized); the brick pool
+    /// and programs are kept, the frame in progress is dropped.
+    pub fn resize(&mut self, gpu: &GpuContext, w: u32, h: u32) -> Result<(), GpuError> {
+        let (w, h) = (w.max(1), h.max(1));
+        if self.size == [w, h] {
+            return Ok(());
+        }
+        let gl = gpu.gl();
+        self.chan = Framebuffer::new_rgba32f_mipmapped(gl, w, h, "channel buffer")?;
+        self.chan_decoded =
+            Framebuffer::new_rgba32f_mipmapped(gl, w, h, "decoded MIP channel buffer")?;
+        self.depth = Framebuffer::new_rgba32f(gl, w, h, "depth accumulation buffer")?;
+        self.gradient = Framebuffer::new_rgba32f_mipmapped(gl, w, h, "depth gradient buffer")?;
+        self.fx = Framebuffer::new_rgba32f(gl, w, h, "shadow buffer")?;
+        self.output = Framebuffer::new_rgba32f(gl, w, h, "output buffer")?;
+        self.temp = Framebuffer::new_rgba32f(gl, w, h, "temporary buffer")?;
+        self.base = Framebuffer::new_rgba32f(gl, w, h, "base buffer")?;
+        self.size = [w, h];
+        self.progress = None;
+        Ok(())
+    }
+
+    /// Whether a frame is in progress (started and not yet complete).
+    pub fn in_progress(&self) -> bool {
+        self.progress.is_some()
+    }
+
     /// Forgets the frame in progress: the next call starts a new one (after any scene change).
     pub fn restart(&mut self) {
         self.progress = None;

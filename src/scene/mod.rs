@@ -214,7 +214,7 @@ pub struct Group {
 }
 
 /// Depth attenuation ("fog", §2.8).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fog {
     /// On or off (view default off).
     pub enabled: bool,

@@ -1,0 +1,231 @@
+//! imgui panels of the desktop application.
+//!
+//! Each panel is a function `*_ui(ui, app, st, out)`: it reads the [`AppState`], keeps its own
+//! widget state in [`UiState`], and pushes the [`AppCommand`]s the user asked for onto `out`.
+//! Panels never call GL and never change the state themselves; the desktop loop
+//! (`app::desktop`) applies the commands, so a panel's effect is exactly what a script line
+//! would do.
+
+pub mod brush;
+pub mod file_dialog;
+pub mod layers;
+pub mod menu;
+pub mod output;
+pub mod properties;
+pub mod render_view;
+pub mod status;
+pub mod view_settings;
+
+use crate::app::{AppCommand, AppState};
+use imgui::Ui;
+
+/// Transient state of the panels (what is typed, dragged, open).
+#[derive(Default)]
+pub struct UiState {
+    /// The brush tool is active: left drag paints instead of rotating.
+    pub brush_active: bool,
+    /// Points of the stroke being drawn (view pixels, pressure).
+    pub stroke: Vec<[f64; 3]>,
+    /// The file dialog, when open.
+    pub file_dialog: Option<file_dialog::FileDialog>,
+    /// Log lines, newest last.
+    pub log: Vec<String>,
+    /// The log window is shown.
+    pub show_log: bool,
+    /// Closing was asked for while there are unsaved changes.
+    pub confirm_close: bool,
+    /// The user confirmed closing.
+    pub close_now: bool,
+    /// A frame summary for the status bar.
+    pub frame_text: String,
+    /// Fraction of the current frame drawn.
+    pub frame_fraction: f32,
+    /// Running job: name, fraction, message (the status bar shows it with Cancel).
+    pub job: Option<(String, f32, String)>,
+    /// Cancel pressed for the running job.
+    pub cancel_job: bool,
+    /// The camera is being dragged (the renderer draws at interactive quality).
+    pub interacting: bool,
+    /// The tone editors (channel, group, view) edit R, G and B together.
+    pub tone_links: output::Links,
+    /// A tab of the tool panel to bring to the front once (lower-case name).
+    pub show_panel: Option<String>,
+    /// Actions the desktop loop handles itself (window screenshot, movie export).
+    pub desktop: Vec<DesktopAction>,
+}
+
+/// What a panel asks of the desktop loop rather than of the state.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DesktopAction {
+    /// Save the whole window (panels included) as a PNG.
+    WindowScreenshot(std::path::PathBuf),
+    /// Quit (after the unsaved-changes question).
+    Quit,
+}
+
+impl UiState {
+    /// Adds a log line.
+    pub fn log(&mut self, line: impl Into<String>) {
+        let line = line.into();
+        tracing::info!("{line}");
+        self.log.push(line);
+        if self.log.len() > 500 {
+            self.log.remove(0);
+        }
+    }
+}
+
+/// Width of the left (layers) column, pixels.
+pub const LEFT_W: f32 = 270.0;
+/// Width of the right (properties) column, pixels.
+pub const RIGHT_W: f32 = 400.0;
+/// Height of the status bar, pixels.
+pub const STATUS_H: f32 = 30.0;
+
+/// Where the panels go in a window of `size` (logical pixels) below a menu bar `menu_h` high.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// Left column: position, size.
+    pub left: ([f32; 2], [f32; 2]),
+    /// Render view: position, size.
+    pub view: ([f32; 2], [f32; 2]),
+    /// Right column: position, size.
+    pub right: ([f32; 2], [f32; 2]),
+    /// Status bar: position, size.
+    pub status: ([f32; 2], [f32; 2]),
+}
+
+impl Layout {
+    /// The layout of a window of `size` below a menu bar `menu_h` high.
+    pub fn of(size: [f32; 2], menu_h: f32) -> Self {
+        let [w, h] = size;
+        let body_h = (h - menu_h - STATUS_H).max(1.0);
+        let view_w = (w - LEFT_W - RIGHT_W).max(1.0);
+        Self {
+            left: ([0.0, menu_h], [LEFT_W, body_h]),
+            view: ([LEFT_W, menu_h], [view_w, body_h]),
+            right: ([LEFT_W + view_w, menu_h], [RIGHT_W, body_h]),
+            status: ([0.0, menu_h + body_h], [w, STATUS_H]),
+        }
+    }
+
+    /// The window size whose render view is `view` pixels (for `--script` sizes).
+    pub fn window_for_view(view: [u32; 2], menu_h: f32) -> [u32; 2] {
+        [
+            view[0] + (LEFT_W + RIGHT_W) as u32,
+            view[1] + (menu_h + STATUS_H) as u32,
+        ]
+    }
+}
+
+/// Height of the main menu bar with imgui's default font and style.
+pub const MENU_H: f32 = 19.0;
+
+/// Draws every panel of the window (not the render view's image, which the caller places with
+/// [`render_view::view_ui`]).
+pub fn panels_ui(
+    ui: &Ui,
+    layout: &Layout,
+    app: &AppState,
+    st: &mut UiState,
+    out: &mut Vec<AppCommand>,
+) {
+    use imgui::Condition;
+    menu::menu_ui(ui, app, st, out);
+    let fixed = |name: &'static str, (pos, size): ([f32; 2], [f32; 2])| {
+        ui.window(name)
+            .position(pos, Condition::Always)
+            .size(size, Condition::Always)
+            .movable(false)
+            .resizable(false)
+            .collapsible(false)
+    };
+    fixed("Workspace", layout.left).build(|| layers::layers_ui(ui, app, st, out));
+    fixed("Tools", layout.right).build(|| {
+        // Widgets take 60 % of the column, labels the rest.
+        let _w = ui.push_item_width(RIGHT_W * 0.6);
+        if let Some(_bar) = ui.tab_bar("tools") {
+            let want = st.show_panel.take();
+            let tab = |name: &str| {
+                let flags = if want.as_deref() == Some(&name.to_ascii_lowercase()) {
+                    imgui::TabItemFlags::SET_SELECTED
+                } else {
+                    imgui::TabItemFlags::empty()
+                };
+                ui.tab_item_with_flags(name, None, flags)
+            };
+            if let Some(_t) = tab("Properties") {
+                properties::properties_ui(ui, app, st, out);
+            }
+            if let Some(_t) = tab("Output") {
+                output::output_ui(ui, app, st, out);
+            }
+            if let Some(_t) = tab("View") {
+                view_settings::view_settings_ui(ui, app, st, out);
+            }
+            if let Some(_t) = tab("Brush") {
+                brush::brush_ui(ui, app, st, out);
+            }
+        }
+    });
+    ui.window("Status")
+        .position(layout.status.0, Condition::Always)
+        .size(layout.status.1, Condition::Always)
+        .title_bar(false)
+        .movable(false)
+        .resizable(false)
+        .scroll_bar(false)
+        .build(|| status::status_ui(ui, app, st));
+    if let Some(mut d) = st.file_dialog.take() {
+        match d.ui(ui) {
+            file_dialog::DialogResult::Open => st.file_dialog = Some(d),
+            file_dialog::DialogResult::Cancelled => {}
+            file_dialog::DialogResult::Chosen(paths) => {
+                menu::file_chosen(d.purpose, paths, app, st, out);
+            }
+        }
+    }
+    if st.show_log {
+        let mut open = true;
+        ui.window("Log")
+            .opened(&mut open)
+            .size([600.0, 300.0], Condition::FirstUseEver)
+            .build(|| {
+                for l in &st.log {
+                    ui.text_wrapped(l);
+                }
+                if ui.scroll_y() >= ui.scroll_max_y() {
+                    ui.set_scroll_here_y_with_ratio(1.0);
+                }
+            });
+        st.show_log = open;
+    }
+    menu::confirm_close_ui(ui, app, st);
+}
+
+/// A slider over an `f64` (imgui edits `f32`).
+pub fn slider_f64(ui: &Ui, label: &str, v: &mut f64, min: f64, max: f64) -> bool {
+    let mut f = *v as f32;
+    if ui.slider(label, min as f32, max as f32, &mut f) {
+        *v = f as f64;
+        true
+    } else {
+        false
+    }
+}
+
+/// A colour editor over `[f64; 3]`.
+pub fn color_f64(ui: &Ui, label: &str, v: &mut [f64; 3]) -> bool {
+    let mut f = v.map(|x| x as f32);
+    if ui.color_edit3(label, &mut f) {
+        *v = f.map(f64::from);
+        true
+    } else {
+        false
+    }
+}
+
+/// A combo box over a list of names; `true` when the choice changed.
+pub fn combo(ui: &Ui, label: &str, index: &mut usize, items: &[&str]) -> bool {
+    ui.combo_simple_string(label, index, items)
+}
