@@ -171,6 +171,20 @@ pub enum AppCommand {
         /// File.
         path: PathBuf,
     },
+    /// Ask the window system for a new window size (desktop only).
+    ResizeWindow {
+        /// Width, pixels.
+        width: u32,
+        /// Height, pixels.
+        height: u32,
+    },
+    /// Minimise (or restore) the window (desktop only; without a window manager, as under
+    /// Xvfb, the request may be ignored).
+    MinimizeWindow {
+        /// Minimised.
+        #[serde(default = "yes")]
+        minimized: bool,
+    },
     /// Bring a tab of the tool panel to the front (desktop only): `properties`, `output`,
     /// `view`, `brush`, or a later panel's name in lower case.
     ShowPanel {
@@ -199,10 +213,15 @@ impl AppCommand {
                 | AppCommand::SetBrush { .. }
                 | AppCommand::WindowScreenshot { .. }
                 | AppCommand::ShowPanel { .. }
+                | AppCommand::ResizeWindow { .. }
+                | AppCommand::MinimizeWindow { .. }
         )
     }
 }
 
+fn yes() -> bool {
+    true
+}
 fn default_demo() -> usize {
     crate::volume::demo::DEFAULT_CHANNELS
 }

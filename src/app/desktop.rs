@@ -227,6 +227,22 @@ impl Core<'_> {
                 self.ui_state.show_panel = Some(panel.to_ascii_lowercase());
                 return;
             }
+            AppCommand::ResizeWindow { width, height } => {
+                if let Some(w) = gpu.window() {
+                    let _ = w.request_inner_size(winit::dpi::PhysicalSize::new(
+                        (*width).clamp(1, 16384),
+                        (*height).clamp(1, 16384),
+                    ));
+                    self.ui_state.log(format!("asked for a {width}×{height} window"));
+                }
+                return;
+            }
+            AppCommand::MinimizeWindow { minimized } => {
+                if let Some(w) = gpu.window() {
+                    w.set_minimized(*minimized);
+                }
+                return;
+            }
             _ => {}
         }
         match self.state.prepare(&cmd) {

@@ -560,7 +560,10 @@ impl AppState {
                 self.brush.params.threshold = t;
                 CommandOutcome::text(format!("auto threshold {t:.4}"))
             }
-            AppCommand::WindowScreenshot { .. } | AppCommand::ShowPanel { .. } => {
+            AppCommand::WindowScreenshot { .. }
+            | AppCommand::ShowPanel { .. }
+            | AppCommand::ResizeWindow { .. }
+            | AppCommand::MinimizeWindow { .. } => {
                 bail!(
                     "{} needs the desktop window (`fluorender --script FILE`)",
                     super::desktop::command_name(cmd)
