@@ -316,7 +316,13 @@ fn summary(
                 name: c.name.clone(),
                 matrix: scene
                     .camera
-                    .pixel_from_voxel(c.source.dims(), c.source.spacing(), w, h)
+                    .pixel_from_voxel(
+                        c.source.dims(),
+                        c.source.spacing(),
+                        c.settings.scaling,
+                        w,
+                        h,
+                    )
                     .to_cols_array(),
             })
             .collect(),

@@ -104,8 +104,8 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
     let bricks = brick::bricks(dims, settings.brick_size);
     let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
     let s = &ch.settings;
-    let (_, light) = view_dirs(scene, dims, src.spacing());
-    let (fs, fe) = super::volume_renderer::fog_range(scene, dims, src.spacing());
+    let (_, light) = view_dirs(scene, ch);
+    let (fs, fe) = super::volume_renderer::fog_range(scene, ch);
     ChannelPrep {
         gradient: s.shading
             || s.boundary[0] > 0.0
@@ -118,7 +118,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
         )),
         legacy: s.legacy_shading,
         fog: scene.fog.enabled.then_some((scene.fog.intensity, fs, fe)),
-        eye_from_unit: scene.camera.view() * scene.camera.model(dims, src.spacing()),
+        eye_from_unit: scene.camera.view() * scene.camera.channel_model(ch),
         spacing: src.spacing(),
         u,
         mask: scene
@@ -130,9 +130,9 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
         mip: ch.settings.render_mode == RenderMode::Mip,
         bricks,
         values,
-        clip_from_unit: scene
-            .camera
-            .clip_from_unit(dims, src.spacing(), w as f64 / h as f64),
+        clip_from_unit: scene.camera.projection(w as f64 / h as f64)
+            * scene.camera.view()
+            * scene.camera.channel_model(ch),
     }
 }
 
@@ -155,11 +155,11 @@ fn render_unit(
         .map(|&c| prep(scene, c, settings, w, h))
         .collect();
     let first = &scene.channels[channels[0]];
-    let (dims, spacing) = (first.source.dims(), first.source.spacing());
-    let (dir, _) = view_dirs(scene, dims, spacing);
+    let dims = first.source.dims();
+    let (dir, _) = view_dirs(scene, first);
     let rate0 = super::volume_renderer::channel_rate(first, settings);
-    let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
-    let eye = super::volume_renderer::eye_in_unit(scene, dims, spacing);
+    let dt = slicing::slice_spacing(dir, dims, first.display_spacing(), rate0);
+    let eye = super::volume_renderer::eye_in_unit(scene, first);
     let order = slicing::sort_bricks_back_to_front(&preps[0].bricks, dir, eye);
     let inv = preps[0].clip_from_unit.inverse();
     let mip = preps[0].mip;

@@ -299,12 +299,11 @@ struct ChannelView {
 
 impl ChannelView {
     fn of(scene: &Scene, c: usize) -> Self {
-        let src = &scene.channels[c].source;
-        let (dims, spacing) = (src.dims(), src.spacing());
+        let ch = &scene.channels[c];
         Self {
-            mv: scene.camera.view() * scene.camera.model(dims, spacing),
-            light: view_dirs(scene, dims, spacing).1,
-            fog: fog_range(scene, dims, spacing),
+            mv: scene.camera.view() * scene.camera.channel_model(ch),
+            light: view_dirs(scene, ch).1,
+            fog: fog_range(scene, ch),
         }
     }
 }
@@ -589,17 +588,16 @@ impl VolumeRenderer {
             UnitKind::Single(c) => *c,
             UnitKind::Depth(cs) => cs[0],
         };
-        let src = &scene.channels[c].source;
-        let (dims, spacing) = (src.dims(), src.spacing());
-        let bricks = self.layout(dims);
-        let (dir, _) = view_dirs(scene, dims, spacing);
-        let eye = eye_in_unit(scene, dims, spacing);
+        let ch = &scene.channels[c];
+        let bricks = self.layout(ch.source.dims());
+        let (dir, _) = view_dirs(scene, ch);
+        let eye = eye_in_unit(scene, ch);
         let order = slicing::sort_bricks_back_to_front(&bricks, dir, eye);
         let Some(q) = quota else { return order };
         if q >= order.len() {
             return order;
         }
-        let centre = self.quota_centre(scene, dims, spacing);
+        let centre = self.quota_centre(scene, ch);
         let mut near: Vec<(usize, f64)> = order
             .iter()
             .map(|&i| {
@@ -618,9 +616,12 @@ impl VolumeRenderer {
 
     /// FluoRender's `quota_center`: the point (unit coordinates) of the ray through the screen
     /// centre closest to the volume centre.
-    fn quota_centre(&self, scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> [f64; 3] {
+    fn quota_centre(&self, scene: &Scene, ch: &crate::scene::SceneChannel) -> [f64; 3] {
         let aspect = self.size[0] as f64 / self.size[1] as f64;
-        let inv = scene.camera.clip_from_unit(dims, spacing, aspect).inverse();
+        let inv = (scene.camera.projection(aspect)
+            * scene.camera.view()
+            * scene.camera.channel_model(ch))
+        .inverse();
         let un = |z: f64| {
             let p = inv * DVec4::new(0.0, 0.0, z, 1.0);
             DVec3::new(p.x, p.y, p.z) / p.w
@@ -838,7 +839,7 @@ impl VolumeRenderer {
         };
         let first = channels[0];
         let src0 = scene.channels[first].source.clone();
-        let (dims, spacing) = (src0.dims(), src0.spacing());
+        let dims = src0.dims();
         let bricks = self.layout(dims);
         let b = &bricks[bi];
         // Per channel: uniforms, program, and whether this brick is drawn at all.
@@ -856,11 +857,12 @@ impl VolumeRenderer {
         if draws.is_empty() {
             return Ok(());
         }
-        let (dir, _) = view_dirs(scene, dims, spacing);
+        let ch0 = &scene.channels[first];
+        let (dir, _) = view_dirs(scene, ch0);
         let (_, rate0) = self.uniforms(scene, first);
-        let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
+        let dt = slicing::slice_spacing(dir, dims, ch0.display_spacing(), rate0);
         let slices = slicing::brick_slices(b, dir, dt);
-        let clip_from_unit = g.proj * scene.camera.view() * scene.camera.model(dims, spacing);
+        let clip_from_unit = g.proj * scene.camera.view() * scene.camera.channel_model(ch0);
         let (w, h) = (self.size[0] as f64, self.size[1] as f64);
         let frags: f64 = slices
             .iter()
@@ -1120,24 +1122,25 @@ pub fn channel_uniforms(
 
 /// The eye in unit volume coordinates for a perspective camera (bricks then sort by distance
 /// to it); `None` for orthographic.
-pub fn eye_in_unit(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> Option<DVec3> {
+pub fn eye_in_unit(scene: &Scene, ch: &crate::scene::SceneChannel) -> Option<DVec3> {
     if !scene.camera.perspective {
         return None;
     }
-    let m = (scene.camera.view() * scene.camera.model(dims, spacing)).inverse();
+    let m = (scene.camera.view() * scene.camera.channel_model(ch)).inverse();
     let e = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
     Some(DVec3::new(e.x, e.y, e.z) / e.w)
 }
 
-/// (slicing direction in unit coordinates, snapped; light direction in object space).
-pub fn view_dirs(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (DVec3, DVec3) {
-    let scale = DVec3::new(
-        dims[0] as f64 * spacing[0],
-        dims[1] as f64 * spacing[1],
-        dims[2] as f64 * spacing[2],
-    );
+/// (slicing direction in unit coordinates, snapped; light direction in object space) of
+/// channel `ch` (its display scaling included).
+pub fn view_dirs(scene: &Scene, ch: &crate::scene::SceneChannel) -> (DVec3, DVec3) {
+    let scale = DVec3::from(crate::scene::camera::display_size(
+        ch.source.dims(),
+        ch.source.spacing(),
+        ch.settings.scaling,
+    ));
     let eye_from_object = scene.camera.view()
-        * scene.camera.model(dims, spacing)
+        * scene.camera.channel_model(ch)
         * DMat4::from_scale(DVec3::ONE / scale);
     let dir = slicing::unit_view_direction(eye_from_object, scale, true);
     let light = eye_from_object.inverse() * DVec4::new(0.0, 0.0, -1.0, 0.0);
@@ -1145,8 +1148,8 @@ pub fn view_dirs(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (DVec3, DV
 }
 
 /// Fog range (§2.8): min and max |eye z| of the volume's 8 corners.
-pub fn fog_range(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (f64, f64) {
-    let mv = scene.camera.view() * scene.camera.model(dims, spacing);
+pub fn fog_range(scene: &Scene, ch: &crate::scene::SceneChannel) -> (f64, f64) {
+    let mv = scene.camera.view() * scene.camera.channel_model(ch);
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for i in 0..8 {
         let p = DVec4::new(

@@ -2,16 +2,30 @@
 //! that centres the data, orthographic (default) or perspective projection.
 //!
 //! ```text
-//! model = T(obj_trans) · Rx(obj_rot.x) · Ry(obj_rot.y) · Rz(obj_rot.z) · T(−obj_center) · S(res·spacing)
+//! model = T(obj_trans) · Rx(obj_rot.x) · Ry(obj_rot.y) · Rz(obj_rot.z) · T(−obj_center) · S(scaling) · S(res·spacing)
 //! view  = lookAt(eye = q·(0,0,distance), centre 0, up = q·(0,1,0)),  distance = radius / tan(aov/2) / scale
 //! ortho = (∓radius·aspect/scale, ∓radius/scale, −far/100, far);  persp = perspective(aov, aspect, near, far)
 //! ```
 //! `model` maps unit volume coordinates ([0,1]³, the texture box) to world (physical) units.
+//! `scaling` is the channel's display scaling (project key `scaling`); every caller — renderer,
+//! CPU reference, brush, `--json` matrices — goes through [`Camera::model`] (or
+//! [`Camera::channel_model`]) so they agree on it.
 //! With every rotation 0 the view looks down the volume's −Z axis, X to the right, Y up.
 //! `obj_rot` is applied as FluoRender does, `Rx·Ry·Rz`: about X first, then about the rotated Y,
 //! then about the twice-rotated Z (intrinsic order).
 
 use glam::{DMat4, DQuat, DVec3, DVec4};
+
+/// The displayed size of a volume in world units: `dims · spacing · scaling` per axis.
+pub fn display_size(dims: [u32; 3], spacing: [f64; 3], scaling: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|a| dims[a] as f64 * spacing[a] * scaling[a])
+}
+
+/// The displayed voxel size: `spacing · scaling` per axis (what slicing, fog and brick order
+/// see; the gradient still uses the data spacing, as FluoRender's `loc5` does).
+pub fn display_spacing(spacing: [f64; 3], scaling: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|a| spacing[a] * scaling[a])
+}
 
 /// The camera and object transform.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -78,20 +92,22 @@ impl Camera {
         self.quat() * DVec3::new(0.0, 0.0, self.distance())
     }
 
-    /// Unit volume coordinates → world.
-    pub fn model(&self, dims: [u32; 3], spacing: [f64; 3]) -> DMat4 {
+    /// Unit volume coordinates → world for data of `dims` voxels of `spacing`, shown with the
+    /// display `scaling`.
+    pub fn model(&self, dims: [u32; 3], spacing: [f64; 3], scaling: [f64; 3]) -> DMat4 {
         let r = self.obj_rot.map(f64::to_radians);
-        let size = DVec3::new(
-            dims[0] as f64 * spacing[0],
-            dims[1] as f64 * spacing[1],
-            dims[2] as f64 * spacing[2],
-        );
+        let size = DVec3::from(display_size(dims, spacing, scaling));
         DMat4::from_translation(DVec3::from(self.obj_trans))
             * DMat4::from_rotation_x(r[0])
             * DMat4::from_rotation_y(r[1])
             * DMat4::from_rotation_z(r[2])
             * DMat4::from_translation(-DVec3::from(self.obj_center))
             * DMat4::from_scale(size)
+    }
+
+    /// [`Camera::model`] of a scene channel (its dims, spacing and scaling).
+    pub fn channel_model(&self, ch: &super::SceneChannel) -> DMat4 {
+        self.model(ch.source.dims(), ch.source.spacing(), ch.settings.scaling)
     }
 
     /// World → eye.
@@ -111,14 +127,27 @@ impl Camera {
     }
 
     /// Unit volume coordinates → clip.
-    pub fn clip_from_unit(&self, dims: [u32; 3], spacing: [f64; 3], aspect: f64) -> DMat4 {
-        self.projection(aspect) * self.view() * self.model(dims, spacing)
+    pub fn clip_from_unit(
+        &self,
+        dims: [u32; 3],
+        spacing: [f64; 3],
+        scaling: [f64; 3],
+        aspect: f64,
+    ) -> DMat4 {
+        self.projection(aspect) * self.view() * self.model(dims, spacing, scaling)
     }
 
     /// The 4×4 matrix taking voxel coordinates (x, y, z, 1) — voxel (i, j, k) has its centre at
     /// (i+½, j+½, k+½) — to homogeneous pixel coordinates of a `w`×`h` image: divide x and y
     /// by the 4th component; origin at the image's top-left corner, y down, pixel centres at +½.
-    pub fn pixel_from_voxel(&self, dims: [u32; 3], spacing: [f64; 3], w: u32, h: u32) -> DMat4 {
+    pub fn pixel_from_voxel(
+        &self,
+        dims: [u32; 3],
+        spacing: [f64; 3],
+        scaling: [f64; 3],
+        w: u32,
+        h: u32,
+    ) -> DMat4 {
         let unit_from_voxel = DMat4::from_scale(DVec3::new(
             1.0 / dims[0] as f64,
             1.0 / dims[1] as f64,
@@ -130,7 +159,9 @@ impl Camera {
             DVec4::new(0.0, 0.0, 0.5, 0.0),
             DVec4::new(w as f64 / 2.0, h as f64 / 2.0, 0.5, 1.0),
         );
-        pixel_from_ndc * self.clip_from_unit(dims, spacing, w as f64 / h as f64) * unit_from_voxel
+        pixel_from_ndc
+            * self.clip_from_unit(dims, spacing, scaling, w as f64 / h as f64)
+            * unit_from_voxel
     }
 
     /// View direction (from eye towards the centre) in world units.
@@ -189,7 +220,7 @@ mod tests {
     #[test]
     fn default_view_looks_down_minus_z_x_right_y_up() {
         let c = Camera::fit([100, 50, 20], [1.0; 3]);
-        let m = c.pixel_from_voxel([100, 50, 20], [1.0; 3], 200, 100);
+        let m = c.pixel_from_voxel([100, 50, 20], [1.0; 3], [1.0; 3], 200, 100);
         let px = |p: [f64; 3]| {
             let v = m * DVec4::new(p[0], p[1], p[2], 1.0);
             (v.x / v.w, v.y / v.w)
@@ -203,6 +234,17 @@ mod tests {
         let (zx, zy) = px([50.0, 25.0, 19.0]);
         assert!(close(zx, cx) && close(zy, cy), "Z is the view axis");
         assert!(close(c.view_dir_world().z, -1.0));
+    }
+
+    #[test]
+    fn scaling_equals_spacing_in_the_model() {
+        let mut c = Camera::fit([40, 30, 20], [1.0, 1.0, 1.0]);
+        c.obj_rot = [20.0, 35.0, 5.0];
+        let a = c.model([40, 30, 20], [1.0, 1.0, 1.0], [1.0, 1.0, 2.0]);
+        let b = c.model([40, 30, 20], [1.0, 1.0, 2.0], [1.0; 3]);
+        let d = c.model([40, 30, 20], [1.0; 3], [1.0; 3]);
+        assert!(a.abs_diff_eq(b, 1e-12));
+        assert!(!a.abs_diff_eq(d, 1e-6), "scaling changes the model");
     }
 
     #[test]

@@ -185,6 +185,13 @@ mod mask_tests {
     }
 }
 
+impl SceneChannel {
+    /// Displayed voxel size: the source's spacing times the display `scaling`.
+    pub fn display_spacing(&self) -> [f64; 3] {
+        camera::display_spacing(self.source.spacing(), self.settings.scaling)
+    }
+}
+
 impl std::fmt::Debug for SceneChannel {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SceneChannel")

@@ -176,7 +176,8 @@ pub struct ChannelSettings {
     /// The channel's own 2-D adjustment.
     pub tone: ToneMap,
     /// Display scaling per axis on top of the spacing (project key `scaling`, legacy `scl`);
-    /// default 1, 1, 1. Kept for projects; the renderer does not apply it yet.
+    /// default 1, 1, 1. Part of the model matrix ([`crate::scene::Camera::model`]): the
+    /// renderer, its CPU reference, the brush and `render --json` all apply it.
     pub scaling: [f64; 3],
     /// Per-channel mix mode override (project `channel_mix_mode` of a volume, legacy
     /// `depth_ovrd = 2` → depth); `None` = follow the group and view (default).

@@ -87,7 +87,7 @@ fn volume_from(
 pub fn pixel_of(view: &ViewSpec, vol: &Volume, p: [f64; 3]) -> [f64; 2] {
     let m = view
         .camera
-        .pixel_from_voxel(vol.dims, vol.spacing, view.width, view.height);
+        .pixel_from_voxel(vol.dims, vol.spacing, [1.0; 3], view.width, view.height);
     let v = m * DVec4::new(p[0], p[1], p[2], 1.0);
     [v.x / v.w, v.y / v.w]
 }

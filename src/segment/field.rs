@@ -74,8 +74,9 @@ impl<'a> Field<'a> {
         let tf_gradient = !(gl <= 0.0 && gm == gh);
         let need_gradient = tf_gradient || p.gm_falloff < 1.0;
         let (w, h) = (paint.width, paint.height);
-        let pixel_from_voxel = camera.pixel_from_voxel(vol.dims, vol.spacing, w, h);
-        let mv = camera.view() * camera.model(vol.dims, vol.spacing);
+        let pixel_from_voxel =
+            camera.pixel_from_voxel(vol.dims, vol.spacing, settings.scaling, w, h);
+        let mv = camera.view() * camera.model(vol.dims, vol.spacing, settings.scaling);
         let inv = mv.inverse();
         let d = inv * DVec4::new(0.0, 0.0, 1.0, 0.0);
         let dir = d.truncate().normalize_or_zero();

@@ -260,6 +260,7 @@ impl Selector {
                     let m = view.camera.pixel_from_voxel(
                         dims,
                         self.volume.spacing,
+                        self.settings.scaling,
                         view.width,
                         view.height,
                     );
@@ -324,7 +325,7 @@ impl Selector {
                 let zoom_data = view.px_per_world() * vol.spacing[0];
                 field.grow_point = Some(([last.x, last.y], zoom_data * 0.6));
             }
-            field.grow_dir = grow_direction(view, &vol, stroke);
+            field.grow_dir = grow_direction(view, &vol, self.settings.scaling, stroke);
         }
         let paint_ms = t0.elapsed().as_secs_f64() * 1e3;
         let iters = if mode.diffuses() {
@@ -356,7 +357,12 @@ impl Selector {
 }
 
 /// Grow's neighbour constraint: the last mouse movement, unprojected to voxel index space.
-fn grow_direction(view: &ViewSpec, vol: &Volume, stroke: &Stroke) -> Option<[f64; 3]> {
+fn grow_direction(
+    view: &ViewSpec,
+    vol: &Volume,
+    scaling: [f64; 3],
+    stroke: &Stroke,
+) -> Option<[f64; 3]> {
     let n = stroke.points.len();
     if n < 2 {
         return None;
@@ -366,7 +372,7 @@ fn grow_direction(view: &ViewSpec, vol: &Volume, stroke: &Stroke) -> Option<[f64
     if dx == 0.0 && dy == 0.0 {
         return None;
     }
-    let mv = view.camera.view() * view.camera.model(vol.dims, vol.spacing);
+    let mv = view.camera.view() * view.camera.model(vol.dims, vol.spacing, scaling);
     let d = mv.inverse() * DVec4::new(dx, -dy, 0.0, 0.0);
     let v = DVec3::new(
         d.x * vol.dims[0] as f64,

@@ -335,6 +335,64 @@ fn render_and_info_commands() {
         .clone();
     let (a, b) = (m0[0].as_f64().unwrap(), mz[0].as_f64().unwrap());
     assert!((b / a - 2.0).abs() < 1e-9, "zoom override: {a} → {b}");
+    // The display scaling (`scl` 1 1 2 on the first volume) reaches the voxel → pixel matrix:
+    // its z column doubles, the x and y columns and the translation stay.
+    let ps_scaled = project_copy("project-cli-scl", |t| {
+        t.replacen(
+            "scl=1.000000 1.000000 1.000000",
+            "scl=1.000000 1.000000 2.000000",
+            1,
+        )
+    })
+    .unwrap();
+    let o = run(
+        &[
+            "--gl",
+            "osmesa",
+            "render",
+            "--project",
+            ps_scaled.to_str().unwrap(),
+            "-o",
+            p.parent().unwrap().join("scl.png").to_str().unwrap(),
+            "--size",
+            "96x96",
+            "--sample-rate",
+            "0.1",
+            "--json",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let js: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ms: Vec<f64> = js["pixel_from_voxel"][0]["matrix"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let m0f: Vec<f64> = m0.iter().map(|v| v.as_f64().unwrap()).collect();
+    for i in 0..16 {
+        let want = if (8..12).contains(&i) {
+            2.0 * m0f[i]
+        } else {
+            m0f[i]
+        };
+        assert!(
+            (ms[i] - want).abs() < 1e-9 * (1.0 + want.abs()),
+            "scaled matrix entry {i}: {} vs {want}",
+            ms[i]
+        );
+    }
+    let m1: Vec<f64> = js["pixel_from_voxel"][1]["matrix"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(
+        (m1[10] - ms[10] / 2.0).abs() < 1e-9 * (1.0 + m1[10].abs()),
+        "the second volume keeps scaling 1"
+    );
     assert!(
         m0[5].as_f64().unwrap() > 0.0,
         "y flipped by the legacy obj_rot fix (rows grow with y)"

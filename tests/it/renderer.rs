@@ -588,3 +588,43 @@ fn every_colormap_projection_matches_reference() {
         check(&format!("colormap projection {proj}"), &s, 256, 0.03, 5e-4);
     }
 }
+
+#[test]
+fn display_scaling_renders_like_the_spacing_it_multiplies() {
+    // Channel a with scaling (1,1,2) against the same data with spacing z doubled, seen from a
+    // rotated view so z shows on screen. Both scenes share one camera (the fit depends on the
+    // spacing, not on the display scaling).
+    let mut scaled = two_channel_scene();
+    scaled.channels.truncate(1);
+    scaled.groups[0].channels = vec![0];
+    scaled.channels[0].settings.scaling = [1.0, 1.0, 2.0];
+    scaled.camera.obj_rot = [0.0, 70.0, 0.0];
+    scaled.camera.obj_center = [16.0, 14.0, 20.0];
+    let mut doubled = scaled.clone();
+    let mut vol = blob_volume([12.0, 12.0, 9.0], 6.0);
+    vol.spacing = [1.0, 1.0, 2.0];
+    doubled.channels[0].source = Arc::new(vol);
+    doubled.channels[0].settings.scaling = [1.0; 3];
+    let mut unscaled = scaled.clone();
+    unscaled.channels[0].settings.scaling = [1.0; 3];
+    check("scaling (1,1,2)", &scaled, 256, 0.01, 3e-4);
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let a = gl_render(&gpu, &scaled, settings(256));
+    let b = gl_render(&gpu, &doubled, settings(256));
+    let c = gl_render(&gpu, &unscaled, settings(256));
+    let d = |x: &[f32], y: &[f32]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs() as f64)
+            .fold(0.0, f64::max)
+    };
+    eprintln!(
+        "scaled vs doubled spacing: max {:.2e}; scaled vs unscaled: max {:.3}",
+        d(&a, &b),
+        d(&a, &c)
+    );
+    assert!(d(&a, &b) < 1e-5, "scaling differs from doubled spacing");
+    assert!(d(&a, &c) > 0.1, "scaling had no effect");
+}

@@ -26,7 +26,7 @@ fn a_script_loads_selects_paints_undoes_and_screenshots() {
     let scene = Scene::demo(&atlas);
     let m = scene
         .camera
-        .pixel_from_voxel(atlas.dims, [1.0; 3], 128, 128);
+        .pixel_from_voxel(atlas.dims, [1.0; 3], [1.0; 3], 128, 128);
     let p = m * DVec4::new(v[0], v[1], v[2], 1.0);
     let (px, py) = (p.x / p.w, p.y / p.w);
     let before = dir.join("before.png");

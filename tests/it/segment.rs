@@ -452,10 +452,13 @@ fn the_work_box_loses_nothing() {
         };
         paint.stamp_stroke(&st, 0.1, true, false, 1.0).unwrap();
         let v = &s.volume;
-        let m = s
-            .view
-            .camera
-            .pixel_from_voxel(v.dims, v.spacing, s.view.width, s.view.height);
+        let m = s.view.camera.pixel_from_voxel(
+            v.dims,
+            v.spacing,
+            [1.0; 3],
+            s.view.width,
+            s.view.height,
+        );
         let rect = paint.bounds(0.45).unwrap();
         let wb = work_box(v.dims, &m, rect);
         assert!(wb.voxel_count() < v.voxel_count(), "{wb:?}");
@@ -732,7 +735,7 @@ fn segment_command_on_a_file_with_a_starting_mask_and_delete() {
         let want = s
             .view
             .camera
-            .pixel_from_voxel(s.volume.dims, s.volume.spacing, 128, 128)
+            .pixel_from_voxel(s.volume.dims, s.volume.spacing, [1.0; 3], 128, 128)
             .to_cols_array();
         for (a, b) in m.iter().zip(want) {
             assert!((a - b).abs() < 1e-9, "{m:?} vs {want:?}");
@@ -797,4 +800,40 @@ fn brush_speed() {
             r["stages_ms"]
         );
     }
+}
+
+#[test]
+fn the_brush_sees_the_display_scaling() {
+    // The spheres lie along z; turned 90° about y they sit side by side on screen. With a
+    // display scaling of 2 in z the front sphere's centre lands where the scaled matrix puts it,
+    // and a stroke there selects it only when the selector applies the same scaling.
+    let mut s = spheres();
+    s.view.camera.obj_rot = [0.0, 90.0, 0.0];
+    s.view.camera.obj_center = [24.0, 24.0, 40.0];
+    let scaling = [1.0, 1.0, 2.0];
+    let m = s
+        .view
+        .camera
+        .pixel_from_voxel(s.volume.dims, s.volume.spacing, scaling, 128, 128);
+    let p = m * glam::DVec4::new(24.0, 24.0, 40.0 * 0.72, 1.0);
+    let mut stroke = s.stroke.clone();
+    stroke.points[0].x = p.x / p.w;
+    stroke.points[0].y = p.y / p.w;
+    let run_with = |scaling: [f64; 3]| {
+        let settings = ChannelSettings {
+            scaling,
+            ..ChannelSettings::default()
+        };
+        let mut sel = Selector::new(Arc::new(s.volume.clone()), settings);
+        sel.params = params(0.3);
+        sel.apply(&s.view, &stroke).unwrap();
+        sel.mask.clone()
+    };
+    let with = run_with(scaling);
+    let without = run_with([1.0; 3]);
+    let (dw, dn) = (dice(&with, &s.truth), dice(&without, &s.truth));
+    eprintln!("Dice with scaling {dw:.3}, without {dn:.3}");
+    assert!(dw > 0.7, "scaled brush missed the sphere: Dice {dw}");
+    assert_eq!(leaked(&with, &s.other), 0);
+    assert!(dn < 0.3, "the unscaled brush should miss: Dice {dn}");
 }
