@@ -2,7 +2,8 @@
 // One channel's slices (FluoRender VolShader assembly, reference §2.4–2.8).
 // Variants (defines): USE_GRADIENT, USE_SHADING, USE_FOG, USE_CLIP, USE_MASK, SOLID,
 // MAIN_COLORMAP / MASK_COLORMAP (colormap mode), MAIN_COMPONENT / MASK_COMPONENT (label colours,
-// with USE_LABEL), COLORMAP_ID, COLORMAP_PROJ, MIP_COLORMAP
+// with USE_LABEL), COLORMAP_ID, COLORMAP_PROJ (10 and 11 read the brick at t - 1 from tex10),
+// MIP_COLORMAP
 // (MIP with a colormap: encode intensity and colormap value for MAX blending, §2.10).
 #include "volume/transfer.glsl"
 #include "volume/colormap.glsl"
@@ -21,6 +22,9 @@ out vec4 frag_color;
 uniform sampler3D tex0;   // data brick
 uniform sampler3D tex2;   // mask brick
 uniform usampler3D tex3;  // label brick (R32UI)
+#if COLORMAP_PROJ == 10 || COLORMAP_PROJ == 11
+uniform sampler3D tex10;  // the same brick at t - 1 (VOL_UNIFORMS_4D_CACHE)
+#endif
 uniform vec4 loc0;        // light = view direction (x, y, z, 0)
 uniform vec4 loc1;        // (shading strength, shine, shadow dir x, y)
 uniform vec4 loc2;        // (±scalar_scale, gm_scale, lo_thresh, hi_thresh)
@@ -49,10 +53,17 @@ uniform vec4 loc24;       // (time point, time points, 0, 0)
 uniform vec4 loc26;       // the volume's physical extent (unit -> physical)
 
 // The colormap value of §2.6: projections 1 (intensity), 2/3/4 (Z/Y/X), 8 (gradient magnitude)
-// through the range loc6; 5 (time), 6 (radial), 7 (linear), 9 (normal) direct.
-float fr_colormap_value(float tf, float g, vec3 grad, vec3 p) {
+// through the range loc6; 5 (time), 6 (radial), 7 (linear), 9 (normal) direct; 10 (intensity
+// delta vs t - 1) and 11 (speed) from v4d as FluoRender's VOL_TRANSFER_FUNCTION_COLORMAP9/10.
+float fr_colormap_value(float tf, float g, vec3 grad, vec3 p, float v4d) {
     vec3 pp = p * loc26.xyz;
-#if COLORMAP_PROJ == 5
+#if COLORMAP_PROJ == 10
+    float e10 = max(loc6.z / 10.0, 0.01);
+    float d = v4d < 0.0 ? -pow(-v4d, e10) : pow(v4d, e10);
+    return clamp(((d + 1.0) / 2.0 - loc6.x) / loc6.z, 0.0, 1.0);
+#elif COLORMAP_PROJ == 11
+    return clamp((pow(v4d, max(loc6.z, 0.01)) - loc6.x) / loc6.z, 0.0, 1.0);
+#elif COLORMAP_PROJ == 5
     return clamp(loc24.x / max(loc24.y, 1.0), 0.0, 1.0);
 #elif COLORMAP_PROJ == 6
     return clamp(1.0 - length(pp - loc22.xyz) / loc22.w, 0.0, 1.0);
@@ -107,6 +118,19 @@ void main() {
 #ifdef USE_GRADIENT
     g = fr_gradient(tc, grad);
 #endif
+    // VOL_DATA_4D_INTENSITY_DELTA / VOL_DATA_4D_SPEED: raw texture values at t and t - 1; the
+    // speed is the normal-flow magnitude |∇t| / (|∇s|² + 1e-4) · |∇s| with ∇s in texels.
+    float v4d = 0.0;
+#if COLORMAP_PROJ == 10
+    v4d = v - texture(tex10, tc).r;
+#elif COLORMAP_PROJ == 11
+    {
+        float grad_t = v - texture(tex10, tc).r;
+        vec3 grad_s = grad * loc5.xyz;
+        float denom = dot(grad_s, grad_s) + 1e-4;
+        v4d = length(-grad_s * grad_t / denom);
+    }
+#endif
     vec2 ta = fr_transfer(v, g, loc2, loc3, loc17, loc18);
     float tf = ta.x;
     float alpha = ta.y;
@@ -132,7 +156,7 @@ void main() {
     {
         // FluoRender VOL_COLORMAP_MIP encoding: MAX keeps the brightest sample's value in b and,
         // through the large multipliers, its colormap value in r and g.
-        float cm = fr_colormap_value(tf, g, grad, p.xyz);
+        float cm = fr_colormap_value(tf, g, grad, p.xyz, v4d);
         frag_color = vec4(256.3 * tf + cm, 1053.1 * tf + cm, tf, tf);
         return;
     }
@@ -146,7 +170,7 @@ void main() {
     use_cmap = use_cmap || masked;
 #endif
     if (use_cmap) {
-        float cm = fr_colormap_value(tf, g, grad, p.xyz);
+        float cm = fr_colormap_value(tf, g, grad, p.xyz, v4d);
         color = fr_colormap(COLORMAP_ID, cm, loc6.w, loc9.rgb, loc16.rgb);
     }
 #endif

@@ -12,6 +12,7 @@ pub struct LazyChannel {
     channel: usize,
     time: usize,
     max_value: OnceLock<f64>,
+    previous: OnceLock<Option<Arc<dyn VoxelSource>>>,
 }
 
 impl LazyChannel {
@@ -22,6 +23,7 @@ impl LazyChannel {
             channel,
             time,
             max_value: OnceLock::new(),
+            previous: OnceLock::new(),
         }
     }
 
@@ -55,6 +57,20 @@ impl VoxelSource for LazyChannel {
     }
     fn spacing(&self) -> [f64; 3] {
         self.info().spacing
+    }
+    /// The same channel at `time − 1` of the dataset (none at time 0).
+    fn previous_time(&self) -> Option<Arc<dyn VoxelSource>> {
+        self.previous
+            .get_or_init(|| {
+                (self.time > 0).then(|| {
+                    Arc::new(LazyChannel::new(
+                        self.dataset.clone(),
+                        self.channel,
+                        self.time - 1,
+                    )) as Arc<dyn VoxelSource>
+                })
+            })
+            .clone()
     }
     /// A read error is logged and the box reads as zeros (the channel shows nothing there).
     fn read_box(&self, b: &VoxelBox, out: &mut [u8]) {

@@ -1,6 +1,9 @@
 //! The brick texture pool (FluoRender `TextureRenderer::tex_pool_`): brick textures uploaded on
 //! first use, kept under a GPU memory budget; when a new brick does not fit, the bricks
 //! farthest from it are evicted (`check_swap_memory`). Hidden channels are evicted whole.
+//! A brick's previous time point (t − 1, for the intensity-delta and speed colormaps) is a
+//! texture of its own under the same budget; neither time point of the brick being loaded is
+//! evicted to make room for the other (the budget may then be exceeded by that one brick).
 
 use crate::gpu::{GpuContext, GpuError, TexFormat, Texture3d};
 use crate::scene::VoxelSource;
@@ -10,6 +13,9 @@ use std::collections::HashMap;
 
 /// Pool key: (channel index, brick index).
 pub type BrickKey = (usize, usize);
+
+/// A resident texture: a brick at the current (false) or previous (true) time point.
+type TexKey = (BrickKey, bool);
 
 struct Entry {
     tex: Texture3d,
@@ -31,7 +37,7 @@ pub struct PoolStats {
 
 /// Brick textures resident on the GPU.
 pub struct TexturePool {
-    entries: HashMap<BrickKey, Entry>,
+    entries: HashMap<TexKey, Entry>,
     masks: HashMap<BrickKey, (Texture3d, u64)>,
     labels: HashMap<BrickKey, (Texture3d, usize)>,
     budget_bytes: u64,
@@ -39,7 +45,7 @@ pub struct TexturePool {
     staging: Vec<u8>,
     /// The brick whose voxels `staging` holds (read for the empty-brick test, reused by the
     /// upload that follows instead of reading the source twice).
-    staged: Option<BrickKey>,
+    staged: Option<TexKey>,
     /// What happened so far.
     pub stats: PoolStats,
 }
@@ -86,12 +92,17 @@ impl TexturePool {
 
     /// Whether channel `c` holds any brick.
     pub fn holds_channel(&self, c: usize) -> bool {
-        self.entries.keys().any(|k| k.0 == c)
+        self.entries.keys().any(|k| k.0 .0 == c)
     }
 
     /// Drops every brick (data and mask) of channel `c`.
     pub fn evict_channel(&mut self, c: usize) {
-        let keys: Vec<BrickKey> = self.entries.keys().filter(|k| k.0 == c).copied().collect();
+        let keys: Vec<TexKey> = self
+            .entries
+            .keys()
+            .filter(|k| k.0 .0 == c)
+            .copied()
+            .collect();
         for k in keys {
             self.remove(k);
         }
@@ -184,13 +195,13 @@ impl TexturePool {
     pub fn clear(&mut self) {
         self.masks.clear();
         self.labels.clear();
-        let keys: Vec<BrickKey> = self.entries.keys().copied().collect();
+        let keys: Vec<TexKey> = self.entries.keys().copied().collect();
         for k in keys {
             self.remove(k);
         }
     }
 
-    fn remove(&mut self, k: BrickKey) {
+    fn remove(&mut self, k: TexKey) {
         if let Some(e) = self.entries.remove(&k) {
             self.used_bytes -= e.tex.byte_size() as u64;
         }
@@ -204,6 +215,10 @@ impl TexturePool {
         source: &dyn VoxelSource,
         brick: &Brick,
     ) -> &'a [u8] {
+        self.stage((key, false), source, brick)
+    }
+
+    fn stage<'a>(&'a mut self, key: TexKey, source: &dyn VoxelSource, brick: &Brick) -> &'a [u8] {
         let n = brick.voxels.voxel_count() * source.sample_type().bytes();
         if self.staged != Some(key) || self.staging.len() != n {
             self.staging.resize(n, 0);
@@ -213,11 +228,38 @@ impl TexturePool {
         &self.staging[..n]
     }
 
+    /// Number of resident previous-time-point bricks.
+    pub fn previous_len(&self) -> usize {
+        self.entries.keys().filter(|k| k.1).count()
+    }
+
     /// The texture of `key`, uploading it from `source` if needed (evicting far bricks first).
     pub fn get(
         &mut self,
         gpu: &GpuContext,
         key: BrickKey,
+        brick: &Brick,
+        source: &dyn VoxelSource,
+    ) -> Result<&Texture3d, GpuError> {
+        self.get_at((key, false), gpu, brick, source)
+    }
+
+    /// The texture of `key` at the previous time point, uploaded from `previous` (the channel's
+    /// t − 1 source) if needed.
+    pub fn get_previous(
+        &mut self,
+        gpu: &GpuContext,
+        key: BrickKey,
+        brick: &Brick,
+        previous: &dyn VoxelSource,
+    ) -> Result<&Texture3d, GpuError> {
+        self.get_at((key, true), gpu, brick, previous)
+    }
+
+    fn get_at(
+        &mut self,
+        key: TexKey,
+        gpu: &GpuContext,
         brick: &Brick,
         source: &dyn VoxelSource,
     ) -> Result<&Texture3d, GpuError> {
@@ -231,6 +273,7 @@ impl TexturePool {
                 let far = self
                     .entries
                     .iter()
+                    .filter(|(k, _)| k.0 != key.0)
                     .map(|(k, e)| {
                         let d: f64 = (0..3).map(|a| (e.centre[a] - centre[a]).powi(2)).sum();
                         (*k, d)
@@ -245,7 +288,7 @@ impl TexturePool {
                     None => break,
                 }
             }
-            self.read_brick(key, source, brick);
+            self.stage(key, source, brick);
             let tex = Texture3d::new(gpu.gl(), brick.voxels.size, fmt, Some(&self.staging))?;
             self.used_bytes += bytes;
             self.stats.uploads += 1;

@@ -61,8 +61,7 @@ fn sample(data: &[f64], n: [u32; 3], tc: [f64; 3]) -> f64 {
 }
 
 /// Texture values (as GL samples them) of one brick.
-fn brick_values(scene: &Scene, c: usize, b: &Brick) -> Vec<f64> {
-    let src = &scene.channels[c].source;
+fn brick_values(src: &dyn crate::scene::VoxelSource, b: &Brick) -> Vec<f64> {
     let st = src.sample_type();
     let mut bytes = vec![0u8; b.voxels.voxel_count() * st.bytes()];
     src.read_box(&b.voxels, &mut bytes);
@@ -93,6 +92,8 @@ struct ChannelPrep {
     mip: bool,
     bricks: Vec<Brick>,
     values: Vec<Vec<f64>>,
+    /// The bricks at t − 1 (projections 10, 11; the current ones when there is no t − 1).
+    previous: Option<Vec<Vec<f64>>>,
     clip_from_unit: DMat4,
 }
 
@@ -102,14 +103,20 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
     let dims = src.dims();
     let (u, _) = super::volume_renderer::channel_uniforms(ch, settings);
     let bricks = brick::bricks(dims, settings.brick_size);
-    let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
+    let values = bricks
+        .iter()
+        .map(|b| brick_values(src.as_ref(), b))
+        .collect();
+    let previous = ch
+        .previous_time_source()
+        .map(|p| bricks.iter().map(|b| brick_values(p.as_ref(), b)).collect());
     let s = &ch.settings;
     let (_, light) = view_dirs(scene, ch);
     let (fs, fe) = super::volume_renderer::fog_range(scene, ch);
     ChannelPrep {
         gradient: s.shading
             || s.boundary[0] > 0.0
-            || (matches!(s.colormap_proj, 8 | 9) && u.main_colormap),
+            || (matches!(s.colormap_proj, 8 | 9 | 11) && u.main_colormap),
         light: [light.x, light.y, light.z],
         shading: s.shading.then_some((
             [light.x, light.y, light.z],
@@ -130,6 +137,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
         mip: ch.settings.render_mode == RenderMode::Mip,
         bricks,
         values,
+        previous,
         clip_from_unit: scene.camera.projection(w as f64 / h as f64)
             * scene.camera.view()
             * scene.camera.channel_model(ch),
@@ -239,8 +247,12 @@ fn render_unit(
                             let e = cp.eye_from_unit * DVec4::new(p.x, p.y, p.z, 1.0);
                             ctx.fog = Some((i, fs, fe, (e.z / e.w).abs()));
                         }
+                        if let Some(prev) = &cp.previous {
+                            let xp = sample(&prev[bi], b.voxels.size, tc);
+                            ctx.v4d = transfer::v4d(u.colormap_proj, x, xp, ctx.grad, cp.spacing);
+                        }
                         let f = if cp.mip && u.main_colormap {
-                            transfer::mip_encode(x, g, [p.x, p.y, p.z], u)
+                            transfer::mip_encode_with(x, g, [p.x, p.y, p.z], u, &ctx)
                         } else {
                             transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
                         };

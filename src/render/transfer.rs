@@ -229,20 +229,51 @@ pub fn colormap(id: u32, cm: f64, w: f64, main: [f64; 3], alt: [f64; 3]) -> [f64
 }
 
 fn colormap_value(tf: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> f64 {
-    colormap_value_with(tf, g, [0.0; 3], [0.0, 0.0, 1.0], unit_pos, u)
+    colormap_value_with(tf, g, [0.0; 3], [0.0, 0.0, 1.0], unit_pos, 0.0, u)
 }
 
-/// §2.6's colormap value, every projection (`grad` and `light` for the normal projection 9).
+/// The 4-D value `v4d` of the intensity-delta (10) and speed (11) projections from the raw
+/// texture values `v` (time t) and `v_prev` (t − 1) and the gradient `grad` (central
+/// difference / spacing, as [`SampleContext::grad`]); 0 for every other projection.
+/// FluoRender `VOL_DATA_4D_INTENSITY_DELTA`: `v − v_prev`; `VOL_DATA_4D_SPEED`: the normal-flow
+/// magnitude `|∇s·∇t| / (|∇s|² + 1e-4)` with `∇s = grad·spacing` (texels) and `∇t = v − v_prev`.
+pub fn v4d(proj: u32, v: f64, v_prev: f64, grad: [f64; 3], spacing: [f64; 3]) -> f64 {
+    match proj {
+        10 => v - v_prev,
+        11 => {
+            let gt = v - v_prev;
+            let gs: [f64; 3] = std::array::from_fn(|a| grad[a] * spacing[a]);
+            let denom = dot(gs, gs) + 1e-4;
+            dot(gs, gs).sqrt() * gt.abs() / denom
+        }
+        _ => 0.0,
+    }
+}
+
+/// §2.6's colormap value, every projection (`grad` and `light` for the normal projection 9,
+/// `v4d` (see [`v4d`]) for the intensity-delta 10 and speed 11 projections).
 pub fn colormap_value_with(
     tf: f64,
     g: f64,
     grad: [f64; 3],
     light: [f64; 3],
     unit_pos: [f64; 3],
+    v4d: f64,
     u: &VolumeUniforms,
 ) -> f64 {
     let pp: [f64; 3] = std::array::from_fn(|a| unit_pos[a] * u.extent[a]);
     match u.colormap_proj {
+        10 => {
+            // VOL_TRANSFER_FUNCTION_COLORMAP9: signed power, then (x + 1) / 2.
+            let e = (u.loc6[2] / 10.0).max(0.01);
+            let d = v4d.signum() * v4d.abs().powf(e);
+            return (((d + 1.0) / 2.0 - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
+        }
+        11 => {
+            // VOL_TRANSFER_FUNCTION_COLORMAP10.
+            let e = u.loc6[2].max(0.01);
+            return ((v4d.powf(e) - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
+        }
         5 => return (u.time[0] / u.time[1].max(1.0)).clamp(0.0, 1.0),
         6 => {
             let d = ((pp[0] - u.loc22[0]).powi(2)
@@ -300,6 +331,19 @@ pub fn mip_encode(x: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> [f6
     [256.3 * tf + cm, 1053.1 * tf + cm, tf, tf]
 }
 
+/// [`mip_encode`] with the gradient, light and 4-D value of `ctx`.
+pub fn mip_encode_with(
+    x: f64,
+    g: f64,
+    unit_pos: [f64; 3],
+    u: &VolumeUniforms,
+    ctx: &SampleContext,
+) -> [f64; 4] {
+    let (tf, _) = transfer(x, g, u);
+    let cm = colormap_value_with(tf, g, ctx.grad, ctx.light, unit_pos, ctx.v4d, u);
+    [256.3 * tf + cm, 1053.1 * tf + cm, tf, tf]
+}
+
 /// §2.10: the decode pass of a colormapped MIP channel buffer pixel.
 pub fn mip_decode(c: [f64; 4], u: &VolumeUniforms) -> [f64; 4] {
     let cm = (0.7 * (c[0] - 256.3 * c[2]) + 0.3 * (c[1] - 1053.1 * c[2])).clamp(0.0, 1.0);
@@ -325,6 +369,8 @@ pub struct SampleContext {
     pub light: [f64; 3],
     /// Fog: (intensity, start, end, |eye z| of the sample), when on; fades to black.
     pub fog: Option<(f64, f64, f64, f64)>,
+    /// The intensity delta or speed of projections 10 and 11 (see [`v4d`]).
+    pub v4d: f64,
 }
 
 /// The gradient magnitude term of §2.7 from a gradient: `0.5·(s<0 ? 1+|g|s : |g|s)`.
@@ -429,7 +475,7 @@ pub fn fragment_with(
     let mut color = if masked { u.loc16 } else { u.loc9 };
     let use_cmap = (u.main_colormap && !masked) || (u.mask_colormap && masked);
     if use_cmap {
-        let cm = colormap_value_with(tf, g, ctx.grad, ctx.light, unit_pos, u);
+        let cm = colormap_value_with(tf, g, ctx.grad, ctx.light, unit_pos, ctx.v4d, u);
         color = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
     }
     let use_label = (u.main_component && !masked) || (u.mask_component && masked);
@@ -536,6 +582,35 @@ mod tests {
         let (tf, _) = transfer(0.5, 0.0, &uu);
         let pa = 1.0 - (1.0 - tf).powf(0.5);
         assert!((f2[3] - pa * 0.705882).abs() < 1e-12);
+    }
+
+    #[test]
+    fn delta_and_speed_values() {
+        // Δ = 0.2 with range 1: 0.2^0.1 → (0.851 + 1) / 2; a negative Δ mirrors it.
+        let mut s = ChannelSettings {
+            colormap_proj: 10,
+            ..ChannelSettings::default()
+        };
+        let uv = u(&s);
+        let d = v4d(10, 0.6, 0.4, [0.0; 3], [1.0; 3]);
+        assert!((d - 0.2).abs() < 1e-12);
+        let cm = colormap_value_with(0.0, 0.0, [0.0; 3], [0.0; 3], [0.5; 3], d, &uv);
+        assert!((cm - (0.2f64.powf(0.1) + 1.0) / 2.0).abs() < 1e-12, "{cm}");
+        let cm_neg = colormap_value_with(0.0, 0.0, [0.0; 3], [0.0; 3], [0.5; 3], -d, &uv);
+        assert!((cm + cm_neg - 1.0).abs() < 1e-12);
+        // No change: the middle of the map.
+        let cm0 = colormap_value_with(0.0, 0.0, [0.0; 3], [0.0; 3], [0.5; 3], 0.0, &uv);
+        assert!((cm0 - 0.5).abs() < 1e-12);
+        // Speed: |∇s| = 0.1 texel, ∇t = 0.05 → 0.1·0.05 / (0.01 + 1e-4); spacing 2 halves ∇s
+        // back to texels.
+        let sp = v4d(11, 0.55, 0.5, [0.05, 0.0, 0.0], [2.0, 1.0, 1.0]);
+        assert!((sp - 0.1 * 0.05 / (0.01 + 1e-4)).abs() < 1e-12, "{sp}");
+        s.colormap_proj = 11;
+        s.colormap_range = [0.0, 0.5];
+        let us = u(&s);
+        let cm = colormap_value_with(0.0, 0.0, [0.0; 3], [0.0; 3], [0.5; 3], 0.25, &us);
+        assert!((cm - 0.25f64.powf(0.5) / 0.5).abs() < 1e-12, "{cm}");
+        assert_eq!(v4d(4, 0.6, 0.4, [1.0; 3], [1.0; 3]), 0.0);
     }
 
     #[test]

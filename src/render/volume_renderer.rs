@@ -29,6 +29,11 @@
 //! gradient-to-shadow passes darken the channel buffer. The shadow pass skips the centre tap,
 //! whose direction FluoRender normalises from a zero vector.
 //!
+//! The 4-D colormap projections 10 (intensity delta) and 11 (speed) bind the same brick at
+//! t − 1 ([`crate::scene::VoxelSource::previous_time`]) on texture unit 10, a second pool
+//! texture under the same budget; without a t − 1 the current brick is bound there (FluoRender
+//! clamps t − 1 to 0), so the delta and the speed are 0.
+//!
 //! MIP with a colormap uses FluoRender's float encoding (§2.10): the slices write
 //! `(256.3·tf+cm, 1053.1·tf+cm, tf, tf)` under MAX and a decode pass colours the result.
 
@@ -44,6 +49,7 @@ use crate::volume::brick::{self, Brick};
 use glam::{DMat4, DVec3, DVec4};
 use std::collections::HashMap;
 use std::rc::Rc;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The variant of the volume shader a channel needs (FluoRender's `ShaderParams`).
@@ -158,11 +164,11 @@ impl VolumeShaderKey {
                 ..base
             });
         }
-        for colormap_proj in [1, 2, 3, 4, 5, 6, 7, 8, 9] {
+        for colormap_proj in [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11] {
             v.push(Self {
                 main_colormap: true,
                 colormap_proj,
-                gradient: matches!(colormap_proj, 8 | 9),
+                gradient: matches!(colormap_proj, 8 | 9 | 11),
                 ..base
             });
         }
@@ -683,7 +689,8 @@ impl VolumeRenderer {
     fn channel_key(scene: &Scene, c: usize, u: &VolumeUniforms) -> VolumeShaderKey {
         let s = &scene.channels[c].settings;
         VolumeShaderKey {
-            gradient: s.boundary[0] > 0.0 || (matches!(s.colormap_proj, 8 | 9) && u.main_colormap),
+            gradient: s.boundary[0] > 0.0
+                || (matches!(s.colormap_proj, 8 | 9 | 11) && u.main_colormap),
             shading: s.shading,
             fog: scene.fog.enabled,
             clip: s.clip != [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
@@ -722,6 +729,7 @@ impl VolumeRenderer {
         program.set_i32("tex0", 0);
         program.set_i32("tex2", 2);
         program.set_i32("tex3", 3);
+        program.set_i32("tex10", 10);
         program.set_mat4("matrix0", &f32s(g.proj));
         program.set_mat4("matrix1", &f32s(mv));
         program.set_vec4(
@@ -811,6 +819,17 @@ impl VolumeRenderer {
         program.set_mat4("matrix2", &f32s(m2));
         let src = scene.channels[c].source.clone();
         self.pool.get(gpu, (c, b.index), b, src.as_ref())?.bind(0);
+        if let Some(prev) = scene.channels[c].previous_time_source() {
+            // Projections 10 and 11: the same brick at t − 1 on unit 10 (FluoRender's
+            // `load_brick(b, …, 10, mode, -1)`); at t = 0 that is the current brick itself.
+            if Arc::ptr_eq(&prev, &src) {
+                self.pool.get(gpu, (c, b.index), b, src.as_ref())?.bind(10);
+            } else {
+                self.pool
+                    .get_previous(gpu, (c, b.index), b, prev.as_ref())?
+                    .bind(10);
+            }
+        }
         if let Some(m) = scene.masks.get(&c) {
             if m.mask.dims == src.dims() {
                 self.pool.mask_texture(gpu, (c, b.index), b, m)?.bind(2);

@@ -30,6 +30,47 @@ pub trait VoxelSource: Send + Sync {
     fn box_is_empty(&self, _b: &VoxelBox) -> Option<bool> {
         None
     }
+    /// The same channel at the previous time point (t − 1), for the intensity-delta and speed
+    /// colormap projections (10, 11). `None` when there is none (t = 0 or a single time point):
+    /// the renderer then uses the current time point itself, as FluoRender's
+    /// `CacheQueue::get_offset` clamps `t − 1` to 0 (Δ = 0, speed 0). The same `Arc` should
+    /// come back on every call.
+    fn previous_time(&self) -> Option<Arc<dyn VoxelSource>> {
+        None
+    }
+}
+
+/// A source with an explicit previous time point: delegates everything to `current` and
+/// answers [`VoxelSource::previous_time`] with `previous`.
+pub struct TimeStep {
+    /// The voxels at time t.
+    pub current: Arc<dyn VoxelSource>,
+    /// The voxels at time t − 1 (same dims and sample type).
+    pub previous: Option<Arc<dyn VoxelSource>>,
+}
+
+impl VoxelSource for TimeStep {
+    fn dims(&self) -> [u32; 3] {
+        self.current.dims()
+    }
+    fn sample_type(&self) -> SampleType {
+        self.current.sample_type()
+    }
+    fn max_value(&self) -> f64 {
+        self.current.max_value()
+    }
+    fn spacing(&self) -> [f64; 3] {
+        self.current.spacing()
+    }
+    fn read_box(&self, b: &VoxelBox, out: &mut [u8]) {
+        self.current.read_box(b, out)
+    }
+    fn box_is_empty(&self, b: &VoxelBox) -> Option<bool> {
+        self.current.box_is_empty(b)
+    }
+    fn previous_time(&self) -> Option<Arc<dyn VoxelSource>> {
+        self.previous.clone()
+    }
 }
 
 impl VoxelSource for crate::volume::Volume {
@@ -186,6 +227,25 @@ mod mask_tests {
 }
 
 impl SceneChannel {
+    /// The channel's voxels at t − 1 when its colormap needs them (projections 10, 11 in a
+    /// colormap colour mode or colormapped MIP): the previous time point, or the current one
+    /// when there is none (FluoRender clamps t − 1 to 0).
+    pub fn previous_time_source(&self) -> Option<Arc<dyn VoxelSource>> {
+        let s = &self.settings;
+        let cmap = s.main_mode == ColorMode::Colormap || s.mask_mode == ColorMode::Colormap;
+        if !(cmap && matches!(s.colormap_proj, 10 | 11)) {
+            return None;
+        }
+        Some(
+            self.source
+                .previous_time()
+                .filter(|p| {
+                    p.dims() == self.source.dims() && p.sample_type() == self.source.sample_type()
+                })
+                .unwrap_or_else(|| self.source.clone()),
+        )
+    }
+
     /// Displayed voxel size: the source's spacing times the display `scaling`.
     pub fn display_spacing(&self) -> [f64; 3] {
         camera::display_spacing(self.source.spacing(), self.settings.scaling)

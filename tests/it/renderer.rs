@@ -628,3 +628,185 @@ fn display_scaling_renders_like_the_spacing_it_multiplies() {
     assert!(d(&a, &b) < 1e-5, "scaling differs from doubled spacing");
     assert!(d(&a, &c) > 0.1, "scaling had no effect");
 }
+
+/// Channel `a` of the two-channel scene with a previous time point: the ball moved by `shift`
+/// voxels (in x) between t − 1 and t.
+fn moving_channel_scene(proj: u32, shift: f64) -> Scene {
+    let mut s = two_channel_scene();
+    let prev = blob_volume([12.0 - shift, 12.0, 9.0], 6.0);
+    let cur = s.channels[0].source.clone();
+    s.channels[0].source = Arc::new(fluorender::scene::TimeStep {
+        current: cur,
+        previous: Some(Arc::new(prev)),
+    });
+    let c = &mut s.channels[0].settings;
+    c.main_mode = ColorMode::Colormap;
+    c.colormap = 0;
+    c.colormap_proj = proj;
+    c.colormap_range = [0.0, 1.0];
+    s
+}
+
+#[test]
+fn intensity_delta_and_speed_projections_match_reference() {
+    // 10: sign·|Δ|^max(range/10, .01) → (x+1)/2; 11: normal-flow speed^max(range, .01).
+    // The speed divides by the squared spatial gradient, so llvmpipe's 8-bit LINEAR weights
+    // move single pixels where the gradient is small by up to ~0.08 (the mean stays ~3e-4).
+    for (proj, range, max_tol) in [
+        (10u32, [0.0, 1.0], 0.03),
+        (10, [0.3, 0.7], 0.03),
+        (11, [0.0, 0.5], 0.1),
+        (11, [0.0, 1.0], 0.1),
+    ] {
+        let mut s = moving_channel_scene(proj, 3.0);
+        s.channels[0].settings.colormap_range = range;
+        check(
+            &format!("colormap projection {proj} range {range:?}"),
+            &s,
+            256,
+            max_tol,
+            5e-4,
+        );
+        // Several bricks: each brick's t − 1 texture comes from the same box.
+        check(
+            &format!("colormap projection {proj}, bricks of 8"),
+            &s,
+            8,
+            max_tol,
+            6e-4,
+        );
+    }
+    // MIP with the delta colormap goes through the encode/decode pass. The colour is the
+    // delta of the brightest sample on the ray; where two samples of nearly equal intensity
+    // but different delta compete, f32 vs f64 picks differently (single pixels up to ~0.095).
+    let mut s = moving_channel_scene(10, 3.0);
+    s.channels[0].settings.render_mode = RenderMode::Mip;
+    check("MIP, colormap projection 10", &s, 256, 0.12, 6e-4);
+}
+
+#[test]
+fn without_a_previous_time_point_delta_is_zero_and_speed_is_zero() {
+    // FluoRender clamps t − 1 to 0 (CacheQueue::get_offset): at t = 0 or with one time point
+    // the delta is 0 (cm = (0+1)/2) and the speed 0, exactly as a previous time point equal to
+    // the current one.
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    for proj in [10u32, 11] {
+        let mut none = moving_channel_scene(proj, 0.0);
+        none.channels[0].source = Arc::new(blob_volume([12.0, 12.0, 9.0], 6.0));
+        let same = moving_channel_scene(proj, 0.0);
+        let moved = moving_channel_scene(proj, 3.0);
+        let a = gl_render(&gpu, &none, settings(256));
+        let b = gl_render(&gpu, &same, settings(256));
+        let c = gl_render(&gpu, &moved, settings(256));
+        let d = |x: &[f32], y: &[f32]| {
+            x.iter()
+                .zip(y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0f32, f32::max)
+        };
+        assert_eq!(d(&a, &b), 0.0, "projection {proj}: no t − 1 ≠ t − 1 = t");
+        assert!(d(&a, &c) > 0.05, "projection {proj}: motion had no effect");
+        // The reference agrees on the no-t − 1 case.
+        let cpu = reference::render(&none, &settings(256), W, H);
+        let (max, mean) = diff(&a, &cpu);
+        assert!(max < 0.03 && mean < 5e-4, "{proj}: {max} {mean}");
+    }
+    // Delta 0 is the colormap at cm = 0.5 (rainbow: green); speed 0 is cm = 0 (rainbow: blue).
+    let mut u = moving_channel_scene(10, 0.0);
+    u.channels[0].source = Arc::new(blob_volume([12.0, 12.0, 9.0], 6.0));
+    u.channels.truncate(1);
+    u.groups[0].channels = vec![0];
+    let px = gl_render(&gpu, &u, settings(256));
+    let mid = ((H / 2) * W + W / 2) as usize * 4;
+    let (r, g, b) = (px[mid], px[mid + 1], px[mid + 2]);
+    assert!(
+        g > 0.1 && g > 2.0 * r && g > 2.0 * b,
+        "delta 0 not green: {r} {g} {b}"
+    );
+    u.channels[0].settings.colormap_proj = 11;
+    let px = gl_render(&gpu, &u, settings(256));
+    let (r, g, b) = (px[mid], px[mid + 1], px[mid + 2]);
+    assert!(
+        b > 0.1 && b > 2.0 * r && b > 2.0 * g,
+        "speed 0 not blue: {r} {g} {b}"
+    );
+}
+
+#[test]
+fn a_file_channel_brings_its_previous_time_point() {
+    use fluorender::io::scene_source::LazyChannel;
+    use fluorender::scene::VoxelSource;
+    let d = crate::support::scratch("render_time_sequence");
+    let v0 = blob_volume([9.0, 12.0, 9.0], 6.0);
+    let v1 = blob_volume([12.0, 12.0, 9.0], 6.0);
+    fluorender::io::write_volume(&d.join("mov_T0000.tif"), &v0).unwrap();
+    fluorender::io::write_volume(&d.join("mov_T0001.tif"), &v1).unwrap();
+    let ds = Arc::new(fluorender::io::open(&d.join("mov_T0000.tif")).unwrap());
+    assert_eq!(ds.info.time_points, 2);
+    let t0 = LazyChannel::new(ds.clone(), 0, 0);
+    assert!(t0.previous_time().is_none(), "t = 0 has no t − 1");
+    let t1 = LazyChannel::new(ds.clone(), 0, 1);
+    let p = t1.previous_time().expect("t = 1 has t − 1");
+    assert!(
+        Arc::ptr_eq(&p, &t1.previous_time().unwrap()),
+        "the same source every call"
+    );
+    let b = fluorender::volume::VoxelBox::whole(v0.dims);
+    let mut bytes = vec![0u8; b.voxel_count()];
+    p.read_box(&b, &mut bytes);
+    match &v0.voxels {
+        Voxels::U8(want) => assert_eq!(&bytes, want, "t − 1 holds the t = 0 file"),
+        _ => unreachable!(),
+    }
+    // The file's t = 1 renders as the in-memory pair does.
+    let mut file = moving_channel_scene(10, 3.0);
+    file.channels[0].source = Arc::new(t1);
+    let mut mem = moving_channel_scene(10, 3.0);
+    mem.channels[0].source = Arc::new(fluorender::scene::TimeStep {
+        current: Arc::new(v1),
+        previous: Some(Arc::new(v0)),
+    });
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    assert_eq!(
+        gl_render(&gpu, &file, settings(16)),
+        gl_render(&gpu, &mem, settings(16))
+    );
+}
+
+#[test]
+fn previous_time_bricks_share_the_memory_budget() {
+    // Projection 10 needs each brick twice (t and t − 1). Under a budget of 16 KiB (two 16³ u8
+    // bricks) the pool evicts, never more than one brick pair is resident, and the image is the
+    // one drawn with room for everything.
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let s = moving_channel_scene(10, 3.0);
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(16)).unwrap();
+    r.render(&gpu, &s).unwrap();
+    assert!(r.pool.previous_len() > 0, "no t − 1 bricks uploaded");
+    let big = r.base().read_rgba_f32();
+    let tight = RendererSettings {
+        gpu_memory_mb: 8.0 / 1024.0,
+        ..settings(16)
+    };
+    let mut r2 = VolumeRenderer::new(&gpu, &disk_assets(), W, H, tight).unwrap();
+    r2.render(&gpu, &s).unwrap();
+    assert!(r2.pool.stats.evictions > 0, "{:?}", r2.pool.stats);
+    assert!(
+        r2.pool.stats.peak_bytes <= 2 * 16 * 16 * 16,
+        "peak {} bytes: the pair of the brick being drawn at most",
+        r2.pool.stats.peak_bytes
+    );
+    assert_eq!(big, r2.base().read_rgba_f32(), "eviction changed the image");
+    // Without a delta colormap no t − 1 brick is loaded.
+    let mut plain = s.clone();
+    plain.channels[0].settings.colormap_proj = 1;
+    let mut r3 = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(16)).unwrap();
+    r3.render(&gpu, &plain).unwrap();
+    assert_eq!(r3.pool.previous_len(), 0);
+}
