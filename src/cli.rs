@@ -507,7 +507,8 @@ pub struct DoctorArgs {
 pub struct RenderArgs {
     /// Render a FluoRender project (.vrp, 2.24 INI or 2.34 XML): its volumes, groups, settings
     /// and camera. View flags given explicitly (--rotate, --zoom, --persp, --mix, --mode,
-    /// --gamma, --alpha, --colormap, --sample-rate, --channels, --brick-size) override it.
+    /// --gamma, --alpha, --colormap, --sample-rate, --channels, --brick-size, --shading,
+    /// --noise-reduction) override it.
     #[arg(long, value_name = "P.vrp", conflicts_with_all = ["demo", "inputs"])]
     pub project: Option<PathBuf>,
     /// Volume files to render (every channel of each; TIFF, OME-TIFF, ImageJ, NRRD, `_T` sequences).
@@ -561,6 +562,10 @@ pub struct RenderArgs {
     /// Shading on every channel (FluoRender 2.34's lighting).
     #[arg(long)]
     pub shading: bool,
+    /// Noise reduction on every channel (FluoRender's `noise_red`): slices drawn at
+    /// `clamp(1/zoom_data, 0.5, 3.5)` of the view, resampled by the Lanczos/bicubic filter.
+    #[arg(long)]
+    pub noise_reduction: bool,
     /// Sample rate of every channel (default 2; slices per voxel diagonal, before FluoRender's
     /// data-size multipliers).
     #[arg(long, value_name = "R")]

@@ -235,6 +235,9 @@ fn apply_flags(
         if args.shading {
             s.shading = true;
         }
+        if args.noise_reduction {
+            s.noise_reduction = true;
+        }
         if let Some(c) = args.colormap {
             s.main_mode = ColorMode::Colormap;
             s.colormap = c;

@@ -366,6 +366,21 @@ impl Texture2d {
             self.gl.bind_texture(glow::TEXTURE_2D, Some(self.handle));
         }
     }
+
+    /// LINEAR (true) or NEAREST (false) minification and magnification, no mipmaps.
+    pub fn set_linear(&self, linear: bool) {
+        let f = if linear { glow::LINEAR } else { glow::NEAREST } as i32;
+        // SAFETY: plain state calls on our own texture.
+        unsafe {
+            self.gl.active_texture(glow::TEXTURE0 + SCRATCH_UNIT);
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(self.handle));
+            self.gl
+                .tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MIN_FILTER, f);
+            self.gl
+                .tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MAG_FILTER, f);
+            self.gl.bind_texture(glow::TEXTURE_2D, None);
+        }
+    }
 }
 
 impl Drop for Texture2d {

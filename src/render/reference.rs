@@ -27,7 +27,8 @@ pub struct ImageF64 {
 }
 
 impl ImageF64 {
-    fn new(w: u32, h: u32) -> Self {
+    /// A transparent black `w`×`h` image.
+    pub fn new(w: u32, h: u32) -> Self {
         Self {
             w,
             h,
@@ -97,7 +98,7 @@ struct ChannelPrep {
     clip_from_unit: DMat4,
 }
 
-fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) -> ChannelPrep {
+fn prep(scene: &Scene, c: usize, settings: &RendererSettings, aspect: f64) -> ChannelPrep {
     let ch = &scene.channels[c];
     let src = &ch.source;
     let dims = src.dims();
@@ -138,7 +139,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
         bricks,
         values,
         previous,
-        clip_from_unit: scene.camera.projection(w as f64 / h as f64)
+        clip_from_unit: scene.camera.projection(aspect)
             * scene.camera.view()
             * scene.camera.channel_model(ch),
     }
@@ -150,17 +151,19 @@ fn clipped(p: [f64; 3], u: &VolumeUniforms) -> bool {
         .any(|pl| p[0] * pl[0] + p[1] * pl[1] + p[2] * pl[2] + pl[3] < 0.0)
 }
 
-/// Renders one draw unit (its channels interleaved per slice when several) into a channel image.
+/// Renders one draw unit (its channels interleaved per slice when several) into a `w`×`h`
+/// channel image of a view with `aspect` (the full view's, also for a denoise-size buffer).
 fn render_unit(
     scene: &Scene,
     channels: &[usize],
     settings: &RendererSettings,
     w: u32,
     h: u32,
+    aspect: f64,
 ) -> ImageF64 {
     let preps: Vec<ChannelPrep> = channels
         .iter()
-        .map(|&c| prep(scene, c, settings, w, h))
+        .map(|&c| prep(scene, c, settings, aspect))
         .collect();
     let first = &scene.channels[channels[0]];
     let dims = first.source.dims();
@@ -380,7 +383,18 @@ pub fn render(scene: &Scene, settings: &RendererSettings, w: u32, h: u32) -> Ima
     // The same units, in the same order, as the GL renderer.
     let units = super::volume_renderer::plan_units_for_reference(scene);
     for (channels, add) in units {
-        let chan = render_unit(scene, &channels, settings, w, h);
+        let first = &scene.channels[channels[0]];
+        let aspect = w as f64 / h as f64;
+        let chan = if first.settings.noise_reduction {
+            // §2.14: the unit at the denoise size, resampled by the Lanczos/bicubic filter.
+            let zd = super::denoise::zoom_data(scene, first, h);
+            let [sw, sh] = super::denoise::denoise_size(w, h, zd);
+            let small = render_unit(scene, &channels, settings, sw, sh, aspect);
+            let zoom = super::denoise::filter_zoom(zd, scene.camera.perspective);
+            super::denoise::lanczos_bicubic(&small, w, h, zoom)
+        } else {
+            render_unit(scene, &channels, settings, w, h, aspect)
+        };
         let tone = scene.channels[channels[0]].settings.tone;
         let levels = if tone.uses_hdr() {
             Some(mips(&chan))

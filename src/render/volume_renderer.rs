@@ -20,9 +20,12 @@
 //! **temporary buffer** (its snapshot before the current unit), so a partially drawn channel is
 //! composited correctly and the final frame equals an unbudgeted one.
 //!
-//! Deliberate differences from FluoRender (kept small, stated here): slices are drawn straight
-//! into the full-size channel buffer (FluoRender's separate blend buffer at a zoom-dependent
-//! scale and its Lanczos resampling are not used).
+//! Deliberate differences from FluoRender (kept small, stated here): without noise reduction
+//! slices are drawn straight into the full-size channel buffer (FluoRender's quality blend
+//! buffer at `clamp(1/zoom_data, 0.5, 2)` and the interactive one are not used). With noise
+//! reduction ([`super::denoise`]) a unit's slices go to a blend buffer at the denoise size and
+//! the Lanczos/bicubic filter resamples it into the channel buffer before shadows and
+//! compositing, as FluoRender's `draw_volume` does.
 //!
 //! Screen-space shadows (§2.9) accumulate weighted depth in a second pass over the same slices
 //! (GL 3.3 has no per-attachment blending), then FluoRender's depth-gradient and
@@ -37,6 +40,7 @@
 //! MIP with a colormap uses FluoRender's float encoding (§2.10): the slices write
 //! `(256.3·tf+cm, 1053.1·tf+cm, tf, tf)` under MAX and a decode pass colours the result.
 
+use super::denoise::{self, NoiseFilter};
 use super::pool::{PoolStats, TexturePool};
 use super::slicing::{self, RateContext};
 use super::transfer::{self, VolumeUniforms};
@@ -341,6 +345,9 @@ pub struct VolumeRenderer {
     output: Framebuffer,
     temp: Framebuffer,
     base: Framebuffer,
+    /// Noise reduction's blend buffer at the denoise size (made when first needed).
+    blend: Option<Framebuffer>,
+    denoise: NoiseFilter,
     /// Brick textures.
     pub pool: TexturePool,
     layouts: HashMap<([u32; 3], u32), Rc<Vec<Brick>>>,
@@ -399,6 +406,8 @@ impl VolumeRenderer {
             output: Framebuffer::new_rgba32f(gl, w, h, "output buffer")?,
             temp: Framebuffer::new_rgba32f(gl, w, h, "temporary buffer")?,
             base: Framebuffer::new_rgba32f(gl, w, h, "base buffer")?,
+            blend: None,
+            denoise: NoiseFilter::new(gpu, assets)?,
             pool: TexturePool::new(settings.gpu_memory_mb),
             layouts: HashMap::new(),
             empty: HashMap::new(),
@@ -496,6 +505,13 @@ impl VolumeRenderer {
                 if !p.started {
                     self.chan.bind();
                     gpu.clear_color([0.0; 4]);
+                    if let Some((size, _)) = self.noise_reduction(scene, unit_first(&unit)) {
+                        self.ensure_blend(gpu, size)?;
+                        if let Some(b) = &self.blend {
+                            b.bind();
+                            gpu.clear_color([0.0; 4]);
+                        }
+                    }
                     if let UnitKind::Single(c) = unit.kind {
                         if scene.channels[c].settings.shadow {
                             self.depth.bind();
@@ -709,6 +725,32 @@ impl VolumeRenderer {
         }
     }
 
+    /// With noise reduction on channel `c`: its blend buffer size and filter zoom.
+    fn noise_reduction(&self, scene: &Scene, c: usize) -> Option<([u32; 2], f64)> {
+        let ch = &scene.channels[c];
+        if !ch.settings.noise_reduction {
+            return None;
+        }
+        let [w, h] = self.size;
+        let zd = denoise::zoom_data(scene, ch, h);
+        Some((
+            denoise::denoise_size(w, h, zd),
+            denoise::filter_zoom(zd, scene.camera.perspective),
+        ))
+    }
+
+    fn ensure_blend(&mut self, gpu: &GpuContext, size: [u32; 2]) -> Result<(), GpuError> {
+        if self.blend.as_ref().is_none_or(|b| b.size() != size) {
+            self.blend = Some(Framebuffer::new_rgba32f(
+                gpu.gl(),
+                size[0],
+                size[1],
+                "noise reduction blend buffer",
+            )?);
+        }
+        Ok(())
+    }
+
     fn uniforms(&self, scene: &Scene, c: usize) -> (VolumeUniforms, f64) {
         channel_uniforms(&scene.channels[c], &self.settings)
     }
@@ -916,7 +958,16 @@ impl VolumeRenderer {
             ranges.push((first_vertex as i32, (verts.len() / 6 - first_vertex) as i32));
         }
         self.slice_vbo.upload_f32(&verts);
-        self.chan.bind();
+        let nr = self.noise_reduction(scene, first);
+        match (&nr, &self.blend) {
+            (Some(_), Some(b)) => b.bind(),
+            _ => self.chan.bind(),
+        }
+        let frags = match nr {
+            // The slices cover the blend buffer's pixels.
+            Some((size, _)) => frags * (size[0] as f64 * size[1] as f64) / (w * h),
+            None => frags,
+        };
         let mip = scene.channels[first].settings.render_mode == RenderMode::Mip;
         gpu.set_blend(Some(if mip { Blend::MAX } else { Blend::OVER }));
         if draws.len() == 1 {
@@ -978,6 +1029,10 @@ impl VolumeRenderer {
         };
         let tone = scene.channels[c].settings.tone;
         let (u, _) = self.uniforms(scene, c);
+        if let (Some((_, zoom)), Some(blend)) = (self.noise_reduction(scene, c), &self.blend) {
+            // Resample the denoise-size blend buffer into the channel buffer (§2.14).
+            self.denoise.apply(gpu, &blend.color, &self.chan, zoom);
+        }
         if matches!(unit.kind, UnitKind::Single(_)) && scene.channels[c].settings.shadow {
             self.apply_shadow(gpu, scene, c);
         }
@@ -1183,6 +1238,14 @@ pub fn fog_range(scene: &Scene, ch: &crate::scene::SceneChannel) -> (f64, f64) {
         hi = hi.max(z);
     }
     (lo, hi)
+}
+
+/// The channel whose settings a unit's shared stages (tone, noise reduction) use.
+fn unit_first(unit: &Unit) -> usize {
+    match &unit.kind {
+        UnitKind::Single(c) => *c,
+        UnitKind::Depth(cs) => cs[0],
+    }
 }
 
 /// The draw units as (channels, added into the output?) for the CPU reference renderer.

@@ -184,8 +184,8 @@ pub struct ChannelSettings {
     pub mix_override: Option<MixMode>,
     /// Listed in the view's legend (`legend`, default true).
     pub legend: bool,
-    /// Noise reduction (Lanczos filtering of the channel image, `noise_red`); default false.
-    /// Kept for projects; the renderer does not apply it yet.
+    /// Noise reduction (`noise_red`; default false): the channel's slices are drawn at the
+    /// denoise size and resampled by the Lanczos/bicubic filter ([`crate::render::denoise`]).
     pub noise_reduction: bool,
 }
 

@@ -294,3 +294,40 @@ fn render_real_file_and_float_output() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/x.tif"));
 }
+
+#[test]
+fn render_noise_reduction_flag() {
+    let dir = scratch("render_noise_reduction");
+    let mut images = Vec::new();
+    for flag in [None, Some("--noise-reduction")] {
+        let out = dir.join(format!("nr-{}.png", flag.is_some()));
+        let mut args = vec![
+            "--gl",
+            "osmesa",
+            "render",
+            "--demo",
+            "3",
+            "--size",
+            "64x48",
+            "--sample-rate",
+            "0.5",
+            "--zoom",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        let o = run(&args, &[]);
+        if !o.status.success() {
+            skip_or_fail(&format!("render failed: {}", text(&o)));
+            return;
+        }
+        images.push(read_png(&out).2);
+    }
+    let differ = images[0]
+        .iter()
+        .zip(&images[1])
+        .filter(|(a, b)| a.abs_diff(**b) > 2)
+        .count();
+    assert!(differ > 20, "--noise-reduction changed {differ} bytes only");
+}

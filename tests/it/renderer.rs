@@ -810,3 +810,150 @@ fn previous_time_bricks_share_the_memory_budget() {
     r3.render(&gpu, &plain).unwrap();
     assert_eq!(r3.pool.previous_len(), 0);
 }
+
+#[test]
+fn the_noise_reduction_filter_matches_its_rust_mirror() {
+    use fluorender::gpu::{Framebuffer, TexFormat, Texture2d};
+    use fluorender::render::denoise::{lanczos_bicubic, NoiseFilter};
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    // A 21×13 blend buffer (a bright blob, a hard edge, a value above 1, a negative lobe
+    // source) resampled to 40×26, at filter zooms from Lanczos-only to bicubic-only.
+    let (sw, sh) = (21u32, 13u32);
+    let mut src = reference::ImageF64::new(sw, sh);
+    for y in 0..sh {
+        for x in 0..sw {
+            let d = ((x as f64 - 7.0).powi(2) + (y as f64 - 6.0).powi(2)).sqrt();
+            let blob = (-(d / 2.5).powi(2)).exp();
+            let edge = if x > 14 { 0.6 } else { 0.0 };
+            let spike = if (x, y) == (17, 3) { 1.8 } else { 0.0 };
+            src.px[(y * sw + x) as usize] = [
+                blob + spike,
+                0.5 * blob + edge,
+                edge * (y as f64 / sh as f64),
+                (blob + edge).min(1.0),
+            ];
+        }
+    }
+    let bytes: Vec<u8> = src
+        .px
+        .iter()
+        .flat_map(|p| p.iter().flat_map(|&v| (v as f32).to_ne_bytes()))
+        .collect();
+    let tex = Texture2d::new(gpu.gl(), sw, sh, TexFormat::Rgba32F, Some(&bytes)).unwrap();
+    let (w, h) = (40u32, 26u32);
+    let dst = Framebuffer::new_rgba32f(gpu.gl(), w, h, "filter test").unwrap();
+    let filter = NoiseFilter::new(&gpu, &disk_assets()).unwrap();
+    for zoom in [0.2, 0.55, 1.0, 1.1, 1.9, 3.0] {
+        filter.apply(&gpu, &tex, &dst, zoom);
+        let gl = dst.read_rgba_f32();
+        let cpu = lanczos_bicubic(&src, w, h, zoom);
+        let mut max = 0.0f64;
+        let mut sum = 0.0;
+        for (i, p) in cpu.px.iter().enumerate() {
+            for c in 0..4 {
+                let d = (gl[i * 4 + c] as f64 - p[c]).abs();
+                max = max.max(d);
+                sum += d;
+            }
+        }
+        let mean = sum / (cpu.px.len() * 4) as f64;
+        eprintln!("lanczos/bicubic zoom {zoom}: max {max:.2e}, mean {mean:.2e}");
+        // llvmpipe filters RGBA32F textures in full float: GL and f64 agree to ~2e-6.
+        assert!(
+            max < 1e-4 && mean < 1e-5,
+            "zoom {zoom}: max {max} mean {mean}"
+        );
+        let lit = cpu.px.iter().filter(|p| p[0] > 0.05).count();
+        assert!(lit > 20, "zoom {zoom}: filtered image nearly empty");
+    }
+}
+
+#[test]
+fn noise_reduction_matches_reference_at_every_buffer_scale() {
+    // zoom_data = pixels per voxel = 64·scale / (2·radius) ≈ 1.5·scale here: scale 0.4 draws
+    // the blend buffer at 1.66× (pure Lanczos), 0.8 at 0.83× (a mix), 1 at 0.67× (mostly
+    // bicubic), 3 at the 0.5 floor (pure bicubic).
+    for (scale, rot, persp) in [
+        (0.4, [0.0; 3], false),
+        (0.8, [0.0; 3], false),
+        (1.0, [0.0; 3], false),
+        (3.0, [0.0; 3], false),
+        (1.0, [30.0, 40.0, 0.0], true),
+    ] {
+        let mut s = two_channel_scene();
+        for c in &mut s.channels {
+            c.settings.noise_reduction = true;
+        }
+        s.camera.scale = scale;
+        s.camera.obj_rot = rot;
+        s.camera.perspective = persp;
+        check(
+            &format!("noise reduction, zoom {scale}, persp {persp}"),
+            &s,
+            256,
+            0.01,
+            4e-4,
+        );
+        // The filtered image is not the unfiltered one: the reference without noise reduction
+        // is farther from GL than the bound above.
+        if let Some(gpu) = headless_gpu(GlBackend::Osmesa) {
+            let gl = gl_render(&gpu, &s, settings(256));
+            let mut off = s.clone();
+            for c in &mut off.channels {
+                c.settings.noise_reduction = false;
+            }
+            let (max, _) = diff(&gl, &reference::render(&off, &settings(256), W, H));
+            eprintln!("  vs no noise reduction: max {max:.4}");
+            assert!(max > 0.01, "zoom {scale}: filtering invisible (max {max})");
+        }
+    }
+}
+
+#[test]
+fn noise_reduction_changes_only_what_it_filters() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let plain = two_channel_scene();
+    let mut nr = plain.clone();
+    nr.channels[0].settings.noise_reduction = true;
+    let want = gl_render(&gpu, &plain, settings(256));
+    // One renderer: a noise-reduced frame, then the plain scene again — the blend buffer
+    // leaves no trace, the plain image is bit-identical.
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(256)).unwrap();
+    r.render(&gpu, &nr).unwrap();
+    let filtered = r.base().read_rgba_f32();
+    r.render(&gpu, &plain).unwrap();
+    assert_eq!(
+        r.base().read_rgba_f32(),
+        want,
+        "noise reduction off changed the image"
+    );
+    let d = filtered
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(d > 1e-3, "noise reduction had no effect (max diff {d})");
+    // Streaming ends with the unbudgeted noise-reduced image.
+    let mut rs = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    rs.restart();
+    let mut frames = 0;
+    loop {
+        let st = rs
+            .render_progressive(&gpu, &nr, Some(Duration::from_nanos(1)))
+            .unwrap();
+        frames += 1;
+        if st.done {
+            break;
+        }
+    }
+    assert!(frames > 1);
+    assert_eq!(
+        rs.base().read_rgba_f32(),
+        gl_render(&gpu, &nr, settings(8)),
+        "streamed noise reduction"
+    );
+}
