@@ -206,7 +206,43 @@ pub fn run(
         }],
     )?;
 
-    // 3. Samples per second against the fill ceiling.
+    // 3. What the optional stages cost on the same 8 channels (one warm frame each): noise
+    // reduction (blend buffer at the denoise size + Lanczos/bicubic pass), display scaling
+    // z × 2 (more slices through a deeper box), colormap projection 10 (a second texture
+    // lookup; the demo has one time point, so t − 1 is t and no extra brick is uploaded).
+    type Variant = (&'static str, fn(&mut crate::scene::ChannelSettings));
+    let variants: [Variant; 4] = [
+        ("plain", |_| {}),
+        ("noise reduction", |c| c.noise_reduction = true),
+        ("scaling z ×2", |c| c.scaling = [1.0, 1.0, 2.0]),
+        ("colormap projection 10", |c| {
+            c.main_mode = crate::scene::ColorMode::Colormap;
+            c.colormap_proj = 10;
+        }),
+    ];
+    let mut feature_rows = Vec::new();
+    let mut plain_ms = f64::NAN;
+    for (name, f) in variants {
+        let mut s = scene8.clone();
+        for c in &mut s.channels {
+            f(&mut c.settings);
+        }
+        let mut r = VolumeRenderer::new(&gpu, assets, size, size, settings)?;
+        frame(&gpu, &mut r, &s)?;
+        let st = frame(&gpu, &mut r, &s)?;
+        if name == "plain" {
+            plain_ms = st.ms;
+        }
+        feature_rows.push(json!({
+            "feature": name,
+            "ms": st.ms,
+            "ms_over_plain": st.ms / plain_ms,
+            "slices": st.slices,
+            "fragments": st.fragments,
+        }));
+    }
+
+    // 4. Samples per second against the fill ceiling.
     let ceiling = fill_ceiling(&gpu, assets, size)?;
     let best = sample_rates.iter().copied().fold(0.0, f64::max);
     let v = json!({
@@ -217,6 +253,7 @@ pub fn run(
         "brick_size": settings.brick_size,
         "channels": rows,
         "sample_rate_error": err_rows,
+        "features": feature_rows,
         "reference_sample_rate": ref_rate,
         "fill_ceiling_fragments_per_s": ceiling,
         "best_samples_per_s": best,
@@ -251,10 +288,30 @@ pub fn run(
         ],
         &table_rows,
     );
+    let feature_cells: Vec<Vec<String>> = v["features"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|r| {
+                    vec![
+                        r["feature"].as_str().unwrap_or("").to_string(),
+                        format!("{:.0}", r["ms"].as_f64().unwrap_or(0.0)),
+                        format!("{:.2}", r["ms_over_plain"].as_f64().unwrap_or(0.0)),
+                        r["slices"].to_string(),
+                    ]
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let feature_table = html_table(
+        &["8 channels with", "ms", "× plain", "slices"],
+        &feature_cells,
+    );
     let html = format!(
         "<h2>Renderer</h2><p>{} ({}), {size}² image, bricks of {}. Fill ceiling (constant shader, additive \
          RGBA32F): {:.0} M fragments/s; the renderer reaches {:.0} M samples/s ({:.0} %).</p>{table}\
-         <p><img src=render_channels.svg></p><p><img src=render_error_vs_ms.svg></p>",
+         <p><img src=render_channels.svg></p><p><img src=render_error_vs_ms.svg></p>\
+         <h3>Optional stages</h3>{feature_table}",
         gpu.info.renderer,
         gl.name(),
         settings.brick_size,

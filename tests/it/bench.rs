@@ -33,6 +33,11 @@ fn quick_bench_writes_results_charts_and_report() {
         .map(|e| e["rms_error"].as_f64().unwrap())
         .collect();
     assert!(err.windows(2).all(|w| w[1] < w[0]), "{err:?}");
+    // The optional stages: each ran; scaling z × 2 draws more slices than plain.
+    let feats = r["features"].as_array().unwrap();
+    assert_eq!(feats.len(), 4);
+    assert!(feats.iter().all(|f| f["ms"].as_f64().unwrap() > 0.0));
+    assert!(feats[2]["slices"].as_u64() > feats[0]["slices"].as_u64());
     assert!(r["fill_ceiling_fragments_per_s"].as_f64().unwrap() > 0.0);
     let frac = r["fraction_of_ceiling"].as_f64().unwrap();
     assert!(frac > 0.0 && frac < 1.5, "{frac}");
