@@ -235,6 +235,9 @@ fn apply_flags(
         if args.shading {
             s.shading = true;
         }
+        if args.noise_reduction {
+            s.noise_reduction = true;
+        }
         if let Some(c) = args.colormap {
             s.main_mode = ColorMode::Colormap;
             s.colormap = c;
@@ -316,7 +319,13 @@ fn summary(
                 name: c.name.clone(),
                 matrix: scene
                     .camera
-                    .pixel_from_voxel(c.source.dims(), c.source.spacing(), w, h)
+                    .pixel_from_voxel(
+                        c.source.dims(),
+                        c.source.spacing(),
+                        c.settings.scaling,
+                        w,
+                        h,
+                    )
                     .to_cols_array(),
             })
             .collect(),

@@ -27,7 +27,8 @@ pub struct ImageF64 {
 }
 
 impl ImageF64 {
-    fn new(w: u32, h: u32) -> Self {
+    /// A transparent black `w`×`h` image.
+    pub fn new(w: u32, h: u32) -> Self {
         Self {
             w,
             h,
@@ -61,8 +62,7 @@ fn sample(data: &[f64], n: [u32; 3], tc: [f64; 3]) -> f64 {
 }
 
 /// Texture values (as GL samples them) of one brick.
-fn brick_values(scene: &Scene, c: usize, b: &Brick) -> Vec<f64> {
-    let src = &scene.channels[c].source;
+fn brick_values(src: &dyn crate::scene::VoxelSource, b: &Brick) -> Vec<f64> {
     let st = src.sample_type();
     let mut bytes = vec![0u8; b.voxels.voxel_count() * st.bytes()];
     src.read_box(&b.voxels, &mut bytes);
@@ -93,23 +93,31 @@ struct ChannelPrep {
     mip: bool,
     bricks: Vec<Brick>,
     values: Vec<Vec<f64>>,
+    /// The bricks at t − 1 (projections 10, 11; the current ones when there is no t − 1).
+    previous: Option<Vec<Vec<f64>>>,
     clip_from_unit: DMat4,
 }
 
-fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) -> ChannelPrep {
+fn prep(scene: &Scene, c: usize, settings: &RendererSettings, aspect: f64) -> ChannelPrep {
     let ch = &scene.channels[c];
     let src = &ch.source;
     let dims = src.dims();
     let (u, _) = super::volume_renderer::channel_uniforms(ch, settings);
     let bricks = brick::bricks(dims, settings.brick_size);
-    let values = bricks.iter().map(|b| brick_values(scene, c, b)).collect();
+    let values = bricks
+        .iter()
+        .map(|b| brick_values(src.as_ref(), b))
+        .collect();
+    let previous = ch
+        .previous_time_source()
+        .map(|p| bricks.iter().map(|b| brick_values(p.as_ref(), b)).collect());
     let s = &ch.settings;
-    let (_, light) = view_dirs(scene, dims, src.spacing());
-    let (fs, fe) = super::volume_renderer::fog_range(scene, dims, src.spacing());
+    let (_, light) = view_dirs(scene, ch);
+    let (fs, fe) = super::volume_renderer::fog_range(scene, ch);
     ChannelPrep {
         gradient: s.shading
             || s.boundary[0] > 0.0
-            || (matches!(s.colormap_proj, 8 | 9) && u.main_colormap),
+            || (matches!(s.colormap_proj, 8 | 9 | 11) && u.main_colormap),
         light: [light.x, light.y, light.z],
         shading: s.shading.then_some((
             [light.x, light.y, light.z],
@@ -118,7 +126,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
         )),
         legacy: s.legacy_shading,
         fog: scene.fog.enabled.then_some((scene.fog.intensity, fs, fe)),
-        eye_from_unit: scene.camera.view() * scene.camera.model(dims, src.spacing()),
+        eye_from_unit: scene.camera.view() * scene.camera.channel_model(ch),
         spacing: src.spacing(),
         u,
         mask: scene
@@ -130,9 +138,10 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, w: u32, h: u32) ->
         mip: ch.settings.render_mode == RenderMode::Mip,
         bricks,
         values,
-        clip_from_unit: scene
-            .camera
-            .clip_from_unit(dims, src.spacing(), w as f64 / h as f64),
+        previous,
+        clip_from_unit: scene.camera.projection(aspect)
+            * scene.camera.view()
+            * scene.camera.channel_model(ch),
     }
 }
 
@@ -142,24 +151,26 @@ fn clipped(p: [f64; 3], u: &VolumeUniforms) -> bool {
         .any(|pl| p[0] * pl[0] + p[1] * pl[1] + p[2] * pl[2] + pl[3] < 0.0)
 }
 
-/// Renders one draw unit (its channels interleaved per slice when several) into a channel image.
+/// Renders one draw unit (its channels interleaved per slice when several) into a `w`×`h`
+/// channel image of a view with `aspect` (the full view's, also for a denoise-size buffer).
 fn render_unit(
     scene: &Scene,
     channels: &[usize],
     settings: &RendererSettings,
     w: u32,
     h: u32,
+    aspect: f64,
 ) -> ImageF64 {
     let preps: Vec<ChannelPrep> = channels
         .iter()
-        .map(|&c| prep(scene, c, settings, w, h))
+        .map(|&c| prep(scene, c, settings, aspect))
         .collect();
     let first = &scene.channels[channels[0]];
-    let (dims, spacing) = (first.source.dims(), first.source.spacing());
-    let (dir, _) = view_dirs(scene, dims, spacing);
+    let dims = first.source.dims();
+    let (dir, _) = view_dirs(scene, first);
     let rate0 = super::volume_renderer::channel_rate(first, settings);
-    let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
-    let eye = super::volume_renderer::eye_in_unit(scene, dims, spacing);
+    let dt = slicing::slice_spacing(dir, dims, first.display_spacing(), rate0);
+    let eye = super::volume_renderer::eye_in_unit(scene, first);
     let order = slicing::sort_bricks_back_to_front(&preps[0].bricks, dir, eye);
     let inv = preps[0].clip_from_unit.inverse();
     let mip = preps[0].mip;
@@ -239,8 +250,12 @@ fn render_unit(
                             let e = cp.eye_from_unit * DVec4::new(p.x, p.y, p.z, 1.0);
                             ctx.fog = Some((i, fs, fe, (e.z / e.w).abs()));
                         }
+                        if let Some(prev) = &cp.previous {
+                            let xp = sample(&prev[bi], b.voxels.size, tc);
+                            ctx.v4d = transfer::v4d(u.colormap_proj, x, xp, ctx.grad, cp.spacing);
+                        }
                         let f = if cp.mip && u.main_colormap {
-                            transfer::mip_encode(x, g, [p.x, p.y, p.z], u)
+                            transfer::mip_encode_with(x, g, [p.x, p.y, p.z], u, &ctx)
                         } else {
                             transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
                         };
@@ -368,7 +383,18 @@ pub fn render(scene: &Scene, settings: &RendererSettings, w: u32, h: u32) -> Ima
     // The same units, in the same order, as the GL renderer.
     let units = super::volume_renderer::plan_units_for_reference(scene);
     for (channels, add) in units {
-        let chan = render_unit(scene, &channels, settings, w, h);
+        let first = &scene.channels[channels[0]];
+        let aspect = w as f64 / h as f64;
+        let chan = if first.settings.noise_reduction {
+            // §2.14: the unit at the denoise size, resampled by the Lanczos/bicubic filter.
+            let zd = super::denoise::zoom_data(scene, first, h);
+            let [sw, sh] = super::denoise::denoise_size(w, h, zd);
+            let small = render_unit(scene, &channels, settings, sw, sh, aspect);
+            let zoom = super::denoise::filter_zoom(zd, scene.camera.perspective);
+            super::denoise::lanczos_bicubic(&small, w, h, zoom)
+        } else {
+            render_unit(scene, &channels, settings, w, h, aspect)
+        };
         let tone = scene.channels[channels[0]].settings.tone;
         let levels = if tone.uses_hdr() {
             Some(mips(&chan))

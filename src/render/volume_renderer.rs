@@ -20,18 +20,27 @@
 //! **temporary buffer** (its snapshot before the current unit), so a partially drawn channel is
 //! composited correctly and the final frame equals an unbudgeted one.
 //!
-//! Deliberate differences from FluoRender (kept small, stated here): slices are drawn straight
-//! into the full-size channel buffer (FluoRender's separate blend buffer at a zoom-dependent
-//! scale and its Lanczos resampling are not used).
+//! Deliberate differences from FluoRender (kept small, stated here): without noise reduction
+//! slices are drawn straight into the full-size channel buffer (FluoRender's quality blend
+//! buffer at `clamp(1/zoom_data, 0.5, 2)` and the interactive one are not used). With noise
+//! reduction ([`super::denoise`]) a unit's slices go to a blend buffer at the denoise size and
+//! the Lanczos/bicubic filter resamples it into the channel buffer before shadows and
+//! compositing, as FluoRender's `draw_volume` does.
 //!
 //! Screen-space shadows (§2.9) accumulate weighted depth in a second pass over the same slices
 //! (GL 3.3 has no per-attachment blending), then FluoRender's depth-gradient and
 //! gradient-to-shadow passes darken the channel buffer. The shadow pass skips the centre tap,
 //! whose direction FluoRender normalises from a zero vector.
 //!
+//! The 4-D colormap projections 10 (intensity delta) and 11 (speed) bind the same brick at
+//! t − 1 ([`crate::scene::VoxelSource::previous_time`]) on texture unit 10, a second pool
+//! texture under the same budget; without a t − 1 the current brick is bound there (FluoRender
+//! clamps t − 1 to 0), so the delta and the speed are 0.
+//!
 //! MIP with a colormap uses FluoRender's float encoding (§2.10): the slices write
 //! `(256.3·tf+cm, 1053.1·tf+cm, tf, tf)` under MAX and a decode pass colours the result.
 
+use super::denoise::{self, NoiseFilter};
 use super::pool::{PoolStats, TexturePool};
 use super::slicing::{self, RateContext};
 use super::transfer::{self, VolumeUniforms};
@@ -44,6 +53,7 @@ use crate::volume::brick::{self, Brick};
 use glam::{DMat4, DVec3, DVec4};
 use std::collections::HashMap;
 use std::rc::Rc;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The variant of the volume shader a channel needs (FluoRender's `ShaderParams`).
@@ -158,11 +168,11 @@ impl VolumeShaderKey {
                 ..base
             });
         }
-        for colormap_proj in [1, 2, 3, 4, 5, 6, 7, 8, 9] {
+        for colormap_proj in [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11] {
             v.push(Self {
                 main_colormap: true,
                 colormap_proj,
-                gradient: matches!(colormap_proj, 8 | 9),
+                gradient: matches!(colormap_proj, 8 | 9 | 11),
                 ..base
             });
         }
@@ -299,12 +309,11 @@ struct ChannelView {
 
 impl ChannelView {
     fn of(scene: &Scene, c: usize) -> Self {
-        let src = &scene.channels[c].source;
-        let (dims, spacing) = (src.dims(), src.spacing());
+        let ch = &scene.channels[c];
         Self {
-            mv: scene.camera.view() * scene.camera.model(dims, spacing),
-            light: view_dirs(scene, dims, spacing).1,
-            fog: fog_range(scene, dims, spacing),
+            mv: scene.camera.view() * scene.camera.channel_model(ch),
+            light: view_dirs(scene, ch).1,
+            fog: fog_range(scene, ch),
         }
     }
 }
@@ -336,6 +345,9 @@ pub struct VolumeRenderer {
     output: Framebuffer,
     temp: Framebuffer,
     base: Framebuffer,
+    /// Noise reduction's blend buffer at the denoise size (made when first needed).
+    blend: Option<Framebuffer>,
+    denoise: NoiseFilter,
     /// Brick textures.
     pub pool: TexturePool,
     layouts: HashMap<([u32; 3], u32), Rc<Vec<Brick>>>,
@@ -394,6 +406,8 @@ impl VolumeRenderer {
             output: Framebuffer::new_rgba32f(gl, w, h, "output buffer")?,
             temp: Framebuffer::new_rgba32f(gl, w, h, "temporary buffer")?,
             base: Framebuffer::new_rgba32f(gl, w, h, "base buffer")?,
+            blend: None,
+            denoise: NoiseFilter::new(gpu, assets)?,
             pool: TexturePool::new(settings.gpu_memory_mb),
             layouts: HashMap::new(),
             empty: HashMap::new(),
@@ -518,6 +532,13 @@ impl VolumeRenderer {
                 if !p.started {
                     self.chan.bind();
                     gpu.clear_color([0.0; 4]);
+                    if let Some((size, _)) = self.noise_reduction(scene, unit_first(&unit)) {
+                        self.ensure_blend(gpu, size)?;
+                        if let Some(b) = &self.blend {
+                            b.bind();
+                            gpu.clear_color([0.0; 4]);
+                        }
+                    }
                     if let UnitKind::Single(c) = unit.kind {
                         if scene.channels[c].settings.shadow {
                             self.depth.bind();
@@ -616,17 +637,16 @@ impl VolumeRenderer {
             UnitKind::Single(c) => *c,
             UnitKind::Depth(cs) => cs[0],
         };
-        let src = &scene.channels[c].source;
-        let (dims, spacing) = (src.dims(), src.spacing());
-        let bricks = self.layout(dims);
-        let (dir, _) = view_dirs(scene, dims, spacing);
-        let eye = eye_in_unit(scene, dims, spacing);
+        let ch = &scene.channels[c];
+        let bricks = self.layout(ch.source.dims());
+        let (dir, _) = view_dirs(scene, ch);
+        let eye = eye_in_unit(scene, ch);
         let order = slicing::sort_bricks_back_to_front(&bricks, dir, eye);
         let Some(q) = quota else { return order };
         if q >= order.len() {
             return order;
         }
-        let centre = self.quota_centre(scene, dims, spacing);
+        let centre = self.quota_centre(scene, ch);
         let mut near: Vec<(usize, f64)> = order
             .iter()
             .map(|&i| {
@@ -645,9 +665,12 @@ impl VolumeRenderer {
 
     /// FluoRender's `quota_center`: the point (unit coordinates) of the ray through the screen
     /// centre closest to the volume centre.
-    fn quota_centre(&self, scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> [f64; 3] {
+    fn quota_centre(&self, scene: &Scene, ch: &crate::scene::SceneChannel) -> [f64; 3] {
         let aspect = self.size[0] as f64 / self.size[1] as f64;
-        let inv = scene.camera.clip_from_unit(dims, spacing, aspect).inverse();
+        let inv = (scene.camera.projection(aspect)
+            * scene.camera.view()
+            * scene.camera.channel_model(ch))
+        .inverse();
         let un = |z: f64| {
             let p = inv * DVec4::new(0.0, 0.0, z, 1.0);
             DVec3::new(p.x, p.y, p.z) / p.w
@@ -709,7 +732,8 @@ impl VolumeRenderer {
     fn channel_key(scene: &Scene, c: usize, u: &VolumeUniforms) -> VolumeShaderKey {
         let s = &scene.channels[c].settings;
         VolumeShaderKey {
-            gradient: s.boundary[0] > 0.0 || (matches!(s.colormap_proj, 8 | 9) && u.main_colormap),
+            gradient: s.boundary[0] > 0.0
+                || (matches!(s.colormap_proj, 8 | 9 | 11) && u.main_colormap),
             shading: s.shading,
             fog: scene.fog.enabled,
             clip: s.clip != [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
@@ -726,6 +750,32 @@ impl VolumeRenderer {
             mask_component: u.mask_component,
             depth_acc: false,
         }
+    }
+
+    /// With noise reduction on channel `c`: its blend buffer size and filter zoom.
+    fn noise_reduction(&self, scene: &Scene, c: usize) -> Option<([u32; 2], f64)> {
+        let ch = &scene.channels[c];
+        if !ch.settings.noise_reduction {
+            return None;
+        }
+        let [w, h] = self.size;
+        let zd = denoise::zoom_data(scene, ch, h);
+        Some((
+            denoise::denoise_size(w, h, zd),
+            denoise::filter_zoom(zd, scene.camera.perspective),
+        ))
+    }
+
+    fn ensure_blend(&mut self, gpu: &GpuContext, size: [u32; 2]) -> Result<(), GpuError> {
+        if self.blend.as_ref().is_none_or(|b| b.size() != size) {
+            self.blend = Some(Framebuffer::new_rgba32f(
+                gpu.gl(),
+                size[0],
+                size[1],
+                "noise reduction blend buffer",
+            )?);
+        }
+        Ok(())
     }
 
     fn uniforms(&self, scene: &Scene, c: usize) -> (VolumeUniforms, f64) {
@@ -748,6 +798,7 @@ impl VolumeRenderer {
         program.set_i32("tex0", 0);
         program.set_i32("tex2", 2);
         program.set_i32("tex3", 3);
+        program.set_i32("tex10", 10);
         program.set_mat4("matrix0", &f32s(g.proj));
         program.set_mat4("matrix1", &f32s(mv));
         program.set_vec4(
@@ -837,6 +888,17 @@ impl VolumeRenderer {
         program.set_mat4("matrix2", &f32s(m2));
         let src = scene.channels[c].source.clone();
         self.pool.get(gpu, (c, b.index), b, src.as_ref())?.bind(0);
+        if let Some(prev) = scene.channels[c].previous_time_source() {
+            // Projections 10 and 11: the same brick at t − 1 on unit 10 (FluoRender's
+            // `load_brick(b, …, 10, mode, -1)`); at t = 0 that is the current brick itself.
+            if Arc::ptr_eq(&prev, &src) {
+                self.pool.get(gpu, (c, b.index), b, src.as_ref())?.bind(10);
+            } else {
+                self.pool
+                    .get_previous(gpu, (c, b.index), b, prev.as_ref())?
+                    .bind(10);
+            }
+        }
         if let Some(m) = scene.masks.get(&c) {
             if m.mask.dims == src.dims() {
                 self.pool.mask_texture(gpu, (c, b.index), b, m)?.bind(2);
@@ -865,7 +927,7 @@ impl VolumeRenderer {
         };
         let first = channels[0];
         let src0 = scene.channels[first].source.clone();
-        let (dims, spacing) = (src0.dims(), src0.spacing());
+        let dims = src0.dims();
         let bricks = self.layout(dims);
         let b = &bricks[bi];
         // Per channel: uniforms, program, and whether this brick is drawn at all.
@@ -883,11 +945,12 @@ impl VolumeRenderer {
         if draws.is_empty() {
             return Ok(());
         }
-        let (dir, _) = view_dirs(scene, dims, spacing);
+        let ch0 = &scene.channels[first];
+        let (dir, _) = view_dirs(scene, ch0);
         let (_, rate0) = self.uniforms(scene, first);
-        let dt = slicing::slice_spacing(dir, dims, spacing, rate0);
+        let dt = slicing::slice_spacing(dir, dims, ch0.display_spacing(), rate0);
         let slices = slicing::brick_slices(b, dir, dt);
-        let clip_from_unit = g.proj * scene.camera.view() * scene.camera.model(dims, spacing);
+        let clip_from_unit = g.proj * scene.camera.view() * scene.camera.channel_model(ch0);
         let (w, h) = (self.size[0] as f64, self.size[1] as f64);
         let frags: f64 = slices
             .iter()
@@ -922,7 +985,16 @@ impl VolumeRenderer {
             ranges.push((first_vertex as i32, (verts.len() / 6 - first_vertex) as i32));
         }
         self.slice_vbo.upload_f32(&verts);
-        self.chan.bind();
+        let nr = self.noise_reduction(scene, first);
+        match (&nr, &self.blend) {
+            (Some(_), Some(b)) => b.bind(),
+            _ => self.chan.bind(),
+        }
+        let frags = match nr {
+            // The slices cover the blend buffer's pixels.
+            Some((size, _)) => frags * (size[0] as f64 * size[1] as f64) / (w * h),
+            None => frags,
+        };
         let mip = scene.channels[first].settings.render_mode == RenderMode::Mip;
         gpu.set_blend(Some(if mip { Blend::MAX } else { Blend::OVER }));
         if draws.len() == 1 {
@@ -984,6 +1056,10 @@ impl VolumeRenderer {
         };
         let tone = scene.channels[c].settings.tone;
         let (u, _) = self.uniforms(scene, c);
+        if let (Some((_, zoom)), Some(blend)) = (self.noise_reduction(scene, c), &self.blend) {
+            // Resample the denoise-size blend buffer into the channel buffer (§2.14).
+            self.denoise.apply(gpu, &blend.color, &self.chan, zoom);
+        }
         if matches!(unit.kind, UnitKind::Single(_)) && scene.channels[c].settings.shadow {
             self.apply_shadow(gpu, scene, c);
         }
@@ -1147,24 +1223,25 @@ pub fn channel_uniforms(
 
 /// The eye in unit volume coordinates for a perspective camera (bricks then sort by distance
 /// to it); `None` for orthographic.
-pub fn eye_in_unit(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> Option<DVec3> {
+pub fn eye_in_unit(scene: &Scene, ch: &crate::scene::SceneChannel) -> Option<DVec3> {
     if !scene.camera.perspective {
         return None;
     }
-    let m = (scene.camera.view() * scene.camera.model(dims, spacing)).inverse();
+    let m = (scene.camera.view() * scene.camera.channel_model(ch)).inverse();
     let e = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
     Some(DVec3::new(e.x, e.y, e.z) / e.w)
 }
 
-/// (slicing direction in unit coordinates, snapped; light direction in object space).
-pub fn view_dirs(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (DVec3, DVec3) {
-    let scale = DVec3::new(
-        dims[0] as f64 * spacing[0],
-        dims[1] as f64 * spacing[1],
-        dims[2] as f64 * spacing[2],
-    );
+/// (slicing direction in unit coordinates, snapped; light direction in object space) of
+/// channel `ch` (its display scaling included).
+pub fn view_dirs(scene: &Scene, ch: &crate::scene::SceneChannel) -> (DVec3, DVec3) {
+    let scale = DVec3::from(crate::scene::camera::display_size(
+        ch.source.dims(),
+        ch.source.spacing(),
+        ch.settings.scaling,
+    ));
     let eye_from_object = scene.camera.view()
-        * scene.camera.model(dims, spacing)
+        * scene.camera.channel_model(ch)
         * DMat4::from_scale(DVec3::ONE / scale);
     let dir = slicing::unit_view_direction(eye_from_object, scale, true);
     let light = eye_from_object.inverse() * DVec4::new(0.0, 0.0, -1.0, 0.0);
@@ -1172,8 +1249,8 @@ pub fn view_dirs(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (DVec3, DV
 }
 
 /// Fog range (§2.8): min and max |eye z| of the volume's 8 corners.
-pub fn fog_range(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (f64, f64) {
-    let mv = scene.camera.view() * scene.camera.model(dims, spacing);
+pub fn fog_range(scene: &Scene, ch: &crate::scene::SceneChannel) -> (f64, f64) {
+    let mv = scene.camera.view() * scene.camera.channel_model(ch);
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for i in 0..8 {
         let p = DVec4::new(
@@ -1188,6 +1265,14 @@ pub fn fog_range(scene: &Scene, dims: [u32; 3], spacing: [f64; 3]) -> (f64, f64)
         hi = hi.max(z);
     }
     (lo, hi)
+}
+
+/// The channel whose settings a unit's shared stages (tone, noise reduction) use.
+fn unit_first(unit: &Unit) -> usize {
+    match &unit.kind {
+        UnitKind::Single(c) => *c,
+        UnitKind::Depth(cs) => cs[0],
+    }
 }
 
 /// The draw units as (channels, added into the output?) for the CPU reference renderer.

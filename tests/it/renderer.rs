@@ -588,3 +588,372 @@ fn every_colormap_projection_matches_reference() {
         check(&format!("colormap projection {proj}"), &s, 256, 0.03, 5e-4);
     }
 }
+
+#[test]
+fn display_scaling_renders_like_the_spacing_it_multiplies() {
+    // Channel a with scaling (1,1,2) against the same data with spacing z doubled, seen from a
+    // rotated view so z shows on screen. Both scenes share one camera (the fit depends on the
+    // spacing, not on the display scaling).
+    let mut scaled = two_channel_scene();
+    scaled.channels.truncate(1);
+    scaled.groups[0].channels = vec![0];
+    scaled.channels[0].settings.scaling = [1.0, 1.0, 2.0];
+    scaled.camera.obj_rot = [0.0, 70.0, 0.0];
+    scaled.camera.obj_center = [16.0, 14.0, 20.0];
+    let mut doubled = scaled.clone();
+    let mut vol = blob_volume([12.0, 12.0, 9.0], 6.0);
+    vol.spacing = [1.0, 1.0, 2.0];
+    doubled.channels[0].source = Arc::new(vol);
+    doubled.channels[0].settings.scaling = [1.0; 3];
+    let mut unscaled = scaled.clone();
+    unscaled.channels[0].settings.scaling = [1.0; 3];
+    check("scaling (1,1,2)", &scaled, 256, 0.01, 3e-4);
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let a = gl_render(&gpu, &scaled, settings(256));
+    let b = gl_render(&gpu, &doubled, settings(256));
+    let c = gl_render(&gpu, &unscaled, settings(256));
+    let d = |x: &[f32], y: &[f32]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs() as f64)
+            .fold(0.0, f64::max)
+    };
+    eprintln!(
+        "scaled vs doubled spacing: max {:.2e}; scaled vs unscaled: max {:.3}",
+        d(&a, &b),
+        d(&a, &c)
+    );
+    assert!(d(&a, &b) < 1e-5, "scaling differs from doubled spacing");
+    assert!(d(&a, &c) > 0.1, "scaling had no effect");
+}
+
+/// Channel `a` of the two-channel scene with a previous time point: the ball moved by `shift`
+/// voxels (in x) between t − 1 and t.
+fn moving_channel_scene(proj: u32, shift: f64) -> Scene {
+    let mut s = two_channel_scene();
+    let prev = blob_volume([12.0 - shift, 12.0, 9.0], 6.0);
+    let cur = s.channels[0].source.clone();
+    s.channels[0].source = Arc::new(fluorender::scene::TimeStep {
+        current: cur,
+        previous: Some(Arc::new(prev)),
+    });
+    let c = &mut s.channels[0].settings;
+    c.main_mode = ColorMode::Colormap;
+    c.colormap = 0;
+    c.colormap_proj = proj;
+    c.colormap_range = [0.0, 1.0];
+    s
+}
+
+#[test]
+fn intensity_delta_and_speed_projections_match_reference() {
+    // 10: sign·|Δ|^max(range/10, .01) → (x+1)/2; 11: normal-flow speed^max(range, .01).
+    // The speed divides by the squared spatial gradient, so llvmpipe's 8-bit LINEAR weights
+    // move single pixels where the gradient is small by up to ~0.08 (the mean stays ~3e-4).
+    for (proj, range, max_tol) in [
+        (10u32, [0.0, 1.0], 0.03),
+        (10, [0.3, 0.7], 0.03),
+        (11, [0.0, 0.5], 0.1),
+        (11, [0.0, 1.0], 0.1),
+    ] {
+        let mut s = moving_channel_scene(proj, 3.0);
+        s.channels[0].settings.colormap_range = range;
+        check(
+            &format!("colormap projection {proj} range {range:?}"),
+            &s,
+            256,
+            max_tol,
+            5e-4,
+        );
+        // Several bricks: each brick's t − 1 texture comes from the same box.
+        check(
+            &format!("colormap projection {proj}, bricks of 8"),
+            &s,
+            8,
+            max_tol,
+            6e-4,
+        );
+    }
+    // MIP with the delta colormap goes through the encode/decode pass. The colour is the
+    // delta of the brightest sample on the ray; where two samples of nearly equal intensity
+    // but different delta compete, f32 vs f64 picks differently (single pixels up to ~0.095).
+    let mut s = moving_channel_scene(10, 3.0);
+    s.channels[0].settings.render_mode = RenderMode::Mip;
+    check("MIP, colormap projection 10", &s, 256, 0.12, 6e-4);
+}
+
+#[test]
+fn without_a_previous_time_point_delta_is_zero_and_speed_is_zero() {
+    // FluoRender clamps t − 1 to 0 (CacheQueue::get_offset): at t = 0 or with one time point
+    // the delta is 0 (cm = (0+1)/2) and the speed 0, exactly as a previous time point equal to
+    // the current one.
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    for proj in [10u32, 11] {
+        let mut none = moving_channel_scene(proj, 0.0);
+        none.channels[0].source = Arc::new(blob_volume([12.0, 12.0, 9.0], 6.0));
+        let same = moving_channel_scene(proj, 0.0);
+        let moved = moving_channel_scene(proj, 3.0);
+        let a = gl_render(&gpu, &none, settings(256));
+        let b = gl_render(&gpu, &same, settings(256));
+        let c = gl_render(&gpu, &moved, settings(256));
+        let d = |x: &[f32], y: &[f32]| {
+            x.iter()
+                .zip(y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0f32, f32::max)
+        };
+        assert_eq!(d(&a, &b), 0.0, "projection {proj}: no t − 1 ≠ t − 1 = t");
+        assert!(d(&a, &c) > 0.05, "projection {proj}: motion had no effect");
+        // The reference agrees on the no-t − 1 case.
+        let cpu = reference::render(&none, &settings(256), W, H);
+        let (max, mean) = diff(&a, &cpu);
+        assert!(max < 0.03 && mean < 5e-4, "{proj}: {max} {mean}");
+    }
+    // Delta 0 is the colormap at cm = 0.5 (rainbow: green); speed 0 is cm = 0 (rainbow: blue).
+    let mut u = moving_channel_scene(10, 0.0);
+    u.channels[0].source = Arc::new(blob_volume([12.0, 12.0, 9.0], 6.0));
+    u.channels.truncate(1);
+    u.groups[0].channels = vec![0];
+    let px = gl_render(&gpu, &u, settings(256));
+    let mid = ((H / 2) * W + W / 2) as usize * 4;
+    let (r, g, b) = (px[mid], px[mid + 1], px[mid + 2]);
+    assert!(
+        g > 0.1 && g > 2.0 * r && g > 2.0 * b,
+        "delta 0 not green: {r} {g} {b}"
+    );
+    u.channels[0].settings.colormap_proj = 11;
+    let px = gl_render(&gpu, &u, settings(256));
+    let (r, g, b) = (px[mid], px[mid + 1], px[mid + 2]);
+    assert!(
+        b > 0.1 && b > 2.0 * r && b > 2.0 * g,
+        "speed 0 not blue: {r} {g} {b}"
+    );
+}
+
+#[test]
+fn a_file_channel_brings_its_previous_time_point() {
+    use fluorender::io::scene_source::LazyChannel;
+    use fluorender::scene::VoxelSource;
+    let d = crate::support::scratch("render_time_sequence");
+    let v0 = blob_volume([9.0, 12.0, 9.0], 6.0);
+    let v1 = blob_volume([12.0, 12.0, 9.0], 6.0);
+    fluorender::io::write_volume(&d.join("mov_T0000.tif"), &v0).unwrap();
+    fluorender::io::write_volume(&d.join("mov_T0001.tif"), &v1).unwrap();
+    let ds = Arc::new(fluorender::io::open(&d.join("mov_T0000.tif")).unwrap());
+    assert_eq!(ds.info.time_points, 2);
+    let t0 = LazyChannel::new(ds.clone(), 0, 0);
+    assert!(t0.previous_time().is_none(), "t = 0 has no t − 1");
+    let t1 = LazyChannel::new(ds.clone(), 0, 1);
+    let p = t1.previous_time().expect("t = 1 has t − 1");
+    assert!(
+        Arc::ptr_eq(&p, &t1.previous_time().unwrap()),
+        "the same source every call"
+    );
+    let b = fluorender::volume::VoxelBox::whole(v0.dims);
+    let mut bytes = vec![0u8; b.voxel_count()];
+    p.read_box(&b, &mut bytes);
+    match &v0.voxels {
+        Voxels::U8(want) => assert_eq!(&bytes, want, "t − 1 holds the t = 0 file"),
+        _ => unreachable!(),
+    }
+    // The file's t = 1 renders as the in-memory pair does.
+    let mut file = moving_channel_scene(10, 3.0);
+    file.channels[0].source = Arc::new(t1);
+    let mut mem = moving_channel_scene(10, 3.0);
+    mem.channels[0].source = Arc::new(fluorender::scene::TimeStep {
+        current: Arc::new(v1),
+        previous: Some(Arc::new(v0)),
+    });
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    assert_eq!(
+        gl_render(&gpu, &file, settings(16)),
+        gl_render(&gpu, &mem, settings(16))
+    );
+}
+
+#[test]
+fn previous_time_bricks_share_the_memory_budget() {
+    // Projection 10 needs each brick twice (t and t − 1). Under a budget of 16 KiB (two 16³ u8
+    // bricks) the pool evicts, never more than one brick pair is resident, and the image is the
+    // one drawn with room for everything.
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let s = moving_channel_scene(10, 3.0);
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(16)).unwrap();
+    r.render(&gpu, &s).unwrap();
+    assert!(r.pool.previous_len() > 0, "no t − 1 bricks uploaded");
+    let big = r.base().read_rgba_f32();
+    let tight = RendererSettings {
+        gpu_memory_mb: 8.0 / 1024.0,
+        ..settings(16)
+    };
+    let mut r2 = VolumeRenderer::new(&gpu, &disk_assets(), W, H, tight).unwrap();
+    r2.render(&gpu, &s).unwrap();
+    assert!(r2.pool.stats.evictions > 0, "{:?}", r2.pool.stats);
+    assert!(
+        r2.pool.stats.peak_bytes <= 2 * 16 * 16 * 16,
+        "peak {} bytes: the pair of the brick being drawn at most",
+        r2.pool.stats.peak_bytes
+    );
+    assert_eq!(big, r2.base().read_rgba_f32(), "eviction changed the image");
+    // Without a delta colormap no t − 1 brick is loaded.
+    let mut plain = s.clone();
+    plain.channels[0].settings.colormap_proj = 1;
+    let mut r3 = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(16)).unwrap();
+    r3.render(&gpu, &plain).unwrap();
+    assert_eq!(r3.pool.previous_len(), 0);
+}
+
+#[test]
+fn the_noise_reduction_filter_matches_its_rust_mirror() {
+    use fluorender::gpu::{Framebuffer, TexFormat, Texture2d};
+    use fluorender::render::denoise::{lanczos_bicubic, NoiseFilter};
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    // A 21×13 blend buffer (a bright blob, a hard edge, a value above 1, a negative lobe
+    // source) resampled to 40×26, at filter zooms from Lanczos-only to bicubic-only.
+    let (sw, sh) = (21u32, 13u32);
+    let mut src = reference::ImageF64::new(sw, sh);
+    for y in 0..sh {
+        for x in 0..sw {
+            let d = ((x as f64 - 7.0).powi(2) + (y as f64 - 6.0).powi(2)).sqrt();
+            let blob = (-(d / 2.5).powi(2)).exp();
+            let edge = if x > 14 { 0.6 } else { 0.0 };
+            let spike = if (x, y) == (17, 3) { 1.8 } else { 0.0 };
+            src.px[(y * sw + x) as usize] = [
+                blob + spike,
+                0.5 * blob + edge,
+                edge * (y as f64 / sh as f64),
+                (blob + edge).min(1.0),
+            ];
+        }
+    }
+    let bytes: Vec<u8> = src
+        .px
+        .iter()
+        .flat_map(|p| p.iter().flat_map(|&v| (v as f32).to_ne_bytes()))
+        .collect();
+    let tex = Texture2d::new(gpu.gl(), sw, sh, TexFormat::Rgba32F, Some(&bytes)).unwrap();
+    let (w, h) = (40u32, 26u32);
+    let dst = Framebuffer::new_rgba32f(gpu.gl(), w, h, "filter test").unwrap();
+    let filter = NoiseFilter::new(&gpu, &disk_assets()).unwrap();
+    for zoom in [0.2, 0.55, 1.0, 1.1, 1.9, 3.0] {
+        filter.apply(&gpu, &tex, &dst, zoom);
+        let gl = dst.read_rgba_f32();
+        let cpu = lanczos_bicubic(&src, w, h, zoom);
+        let mut max = 0.0f64;
+        let mut sum = 0.0;
+        for (i, p) in cpu.px.iter().enumerate() {
+            for c in 0..4 {
+                let d = (gl[i * 4 + c] as f64 - p[c]).abs();
+                max = max.max(d);
+                sum += d;
+            }
+        }
+        let mean = sum / (cpu.px.len() * 4) as f64;
+        eprintln!("lanczos/bicubic zoom {zoom}: max {max:.2e}, mean {mean:.2e}");
+        // llvmpipe filters RGBA32F textures in full float: GL and f64 agree to ~2e-6.
+        assert!(
+            max < 1e-4 && mean < 1e-5,
+            "zoom {zoom}: max {max} mean {mean}"
+        );
+        let lit = cpu.px.iter().filter(|p| p[0] > 0.05).count();
+        assert!(lit > 20, "zoom {zoom}: filtered image nearly empty");
+    }
+}
+
+#[test]
+fn noise_reduction_matches_reference_at_every_buffer_scale() {
+    // zoom_data = pixels per voxel = 64·scale / (2·radius) ≈ 1.5·scale here: scale 0.4 draws
+    // the blend buffer at 1.66× (pure Lanczos), 0.8 at 0.83× (a mix), 1 at 0.67× (mostly
+    // bicubic), 3 at the 0.5 floor (pure bicubic).
+    for (scale, rot, persp) in [
+        (0.4, [0.0; 3], false),
+        (0.8, [0.0; 3], false),
+        (1.0, [0.0; 3], false),
+        (3.0, [0.0; 3], false),
+        (1.0, [30.0, 40.0, 0.0], true),
+    ] {
+        let mut s = two_channel_scene();
+        for c in &mut s.channels {
+            c.settings.noise_reduction = true;
+        }
+        s.camera.scale = scale;
+        s.camera.obj_rot = rot;
+        s.camera.perspective = persp;
+        check(
+            &format!("noise reduction, zoom {scale}, persp {persp}"),
+            &s,
+            256,
+            0.01,
+            4e-4,
+        );
+        // The filtered image is not the unfiltered one: the reference without noise reduction
+        // is farther from GL than the bound above.
+        if let Some(gpu) = headless_gpu(GlBackend::Osmesa) {
+            let gl = gl_render(&gpu, &s, settings(256));
+            let mut off = s.clone();
+            for c in &mut off.channels {
+                c.settings.noise_reduction = false;
+            }
+            let (max, _) = diff(&gl, &reference::render(&off, &settings(256), W, H));
+            eprintln!("  vs no noise reduction: max {max:.4}");
+            assert!(max > 0.01, "zoom {scale}: filtering invisible (max {max})");
+        }
+    }
+}
+
+#[test]
+fn noise_reduction_changes_only_what_it_filters() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let plain = two_channel_scene();
+    let mut nr = plain.clone();
+    nr.channels[0].settings.noise_reduction = true;
+    let want = gl_render(&gpu, &plain, settings(256));
+    // One renderer: a noise-reduced frame, then the plain scene again — the blend buffer
+    // leaves no trace, the plain image is bit-identical.
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(256)).unwrap();
+    r.render(&gpu, &nr).unwrap();
+    let filtered = r.base().read_rgba_f32();
+    r.render(&gpu, &plain).unwrap();
+    assert_eq!(
+        r.base().read_rgba_f32(),
+        want,
+        "noise reduction off changed the image"
+    );
+    let d = filtered
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(d > 1e-3, "noise reduction had no effect (max diff {d})");
+    // Streaming ends with the unbudgeted noise-reduced image.
+    let mut rs = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    rs.restart();
+    let mut frames = 0;
+    loop {
+        let st = rs
+            .render_progressive(&gpu, &nr, Some(Duration::from_nanos(1)))
+            .unwrap();
+        frames += 1;
+        if st.done {
+            break;
+        }
+    }
+    assert!(frames > 1);
+    assert_eq!(
+        rs.base().read_rgba_f32(),
+        gl_render(&gpu, &nr, settings(8)),
+        "streamed noise reduction"
+    );
+}
