@@ -63,8 +63,10 @@ pub struct DesktopArgs {
     /// Window size in pixels (default 1400x900, or what the script's view size needs).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub window_size: Option<(u32, u32)>,
-    /// Largest brick edge in voxels (FluoRender's streaming default 256).
-    #[arg(long, default_value_t = 256, value_name = "N")]
+    /// Largest brick edge in voxels. FluoRender's streaming default is 256; the window uses 64
+    /// so that one brick (the most a frame may overrun its budget by) stays short on software
+    /// GL (see README, "Desktop").
+    #[arg(long, default_value_t = 64, value_name = "N")]
     pub brick_size: u32,
     /// Time budget of one frame in ms (FluoRender `up_time`): the view draws what fits and
     /// refines over the next frames.

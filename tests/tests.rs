@@ -19,6 +19,8 @@ mod bench;
 mod bridge;
 #[path = "it/cli.rs"]
 mod cli;
+#[path = "it/desktop.rs"]
+mod desktop;
 #[path = "it/filter_cli.rs"]
 mod filter_cli;
 #[path = "it/filters.rs"]

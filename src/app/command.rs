@@ -185,6 +185,9 @@ pub enum AppCommand {
         #[serde(default = "yes")]
         minimized: bool,
     },
+    /// Quit, as File > Quit does: at once when nothing changed since the last load or save,
+    /// else after asking (desktop only).
+    Quit,
     /// Bring a tab of the tool panel to the front (desktop only): `properties`, `output`,
     /// `view`, `brush`, or a later panel's name in lower case.
     ShowPanel {
@@ -215,6 +218,7 @@ impl AppCommand {
                 | AppCommand::ShowPanel { .. }
                 | AppCommand::ResizeWindow { .. }
                 | AppCommand::MinimizeWindow { .. }
+                | AppCommand::Quit
         )
     }
 }

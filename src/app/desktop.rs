@@ -223,6 +223,10 @@ impl Core<'_> {
                     .push(DesktopAction::WindowScreenshot(path.clone()));
                 return;
             }
+            AppCommand::Quit => {
+                self.ui_state.desktop.push(DesktopAction::Quit);
+                return;
+            }
             AppCommand::ShowPanel { panel } => {
                 self.ui_state.show_panel = Some(panel.to_ascii_lowercase());
                 return;
@@ -233,7 +237,8 @@ impl Core<'_> {
                         (*width).clamp(1, 16384),
                         (*height).clamp(1, 16384),
                     ));
-                    self.ui_state.log(format!("asked for a {width}×{height} window"));
+                    self.ui_state
+                        .log(format!("asked for a {width}×{height} window"));
                 }
                 return;
             }
@@ -497,7 +502,7 @@ impl Desktop<'_> {
         } else if self.core.opts.script.is_some() && script_done && self.core.frame_done {
             return Ok(FrameControl::Exit);
         }
-        if quit && (!self.core.state.modified || self.core.automated()) {
+        if quit && !self.core.state.modified {
             return Ok(FrameControl::Exit);
         }
         if quit {

@@ -563,7 +563,8 @@ impl AppState {
             AppCommand::WindowScreenshot { .. }
             | AppCommand::ShowPanel { .. }
             | AppCommand::ResizeWindow { .. }
-            | AppCommand::MinimizeWindow { .. } => {
+            | AppCommand::MinimizeWindow { .. }
+            | AppCommand::Quit => {
                 bail!(
                     "{} needs the desktop window (`fluorender --script FILE`)",
                     super::desktop::command_name(cmd)

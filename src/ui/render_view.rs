@@ -26,6 +26,7 @@ pub fn view_ui(
     let mut size = [1, 1];
     let (pos, wsize) = layout.view;
     let padding = ui.push_style_var(imgui::StyleVar::WindowPadding([0.0, 0.0]));
+    let border = ui.push_style_var(imgui::StyleVar::WindowBorderSize(0.0));
     ui.window("Render view")
         .position(pos, Condition::Always)
         .size(wsize, Condition::Always)
@@ -141,6 +142,7 @@ pub fn view_ui(
                 );
             }
         });
+    drop(border);
     drop(padding);
     shortcuts(ui, app, st, out);
     size

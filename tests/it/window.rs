@@ -4,13 +4,20 @@ use crate::support::{read_png, run, scratch, skip_or_fail, text};
 use std::process::{Child, Command, Stdio};
 
 /// An Xvfb server on a free display, killed on drop.
-struct Xvfb {
+pub struct Xvfb {
     child: Child,
-    display: String,
+    /// Its `DISPLAY` value.
+    pub display: String,
 }
 
 impl Xvfb {
-    fn start() -> Option<Self> {
+    /// Starts one with an 800×600 screen.
+    pub fn start() -> Option<Self> {
+        Self::start_sized("800x600x24")
+    }
+
+    /// Starts one with a screen of `geometry` (`WxHxDEPTH`).
+    pub fn start_sized(geometry: &str) -> Option<Self> {
         for n in 90..400 {
             let lock = format!("/tmp/.X{n}-lock");
             let socket = format!("/tmp/.X11-unix/X{n}");
@@ -35,7 +42,7 @@ impl Xvfb {
                     display.as_str(),
                     "-screen",
                     "0",
-                    "800x600x24",
+                    geometry,
                     "-nolisten",
                     "tcp",
                 ])
