@@ -64,6 +64,8 @@ impl Drop for Gfx {
 #[derive(Default)]
 struct FrameTimes {
     ms: Vec<f64>,
+    /// Time of the volume drawing in frames that drew bricks, and how many.
+    render: Vec<(f64, usize)>,
 }
 
 impl FrameTimes {
@@ -77,11 +79,18 @@ impl FrameTimes {
                 v[((v.len() - 1) as f64 * q).round() as usize]
             }
         };
+        let drawing: Vec<f64> = self.render.iter().map(|r| r.0).collect();
+        let max_render = drawing.iter().copied().fold(0.0, f64::max);
+        let bricks: usize = self.render.iter().map(|r| r.1).sum();
         serde_json::json!({
             "frames": v.len(),
             "median_ms": at(0.5),
             "p95_ms": at(0.95),
             "max_ms": at(1.0),
+            "drawing_frames": drawing.len(),
+            "max_drawing_ms": max_render,
+            "bricks": bricks,
+            "mean_ms_per_brick": if bricks > 0 { drawing.iter().sum::<f64>() / bricks as f64 } else { 0.0 },
         })
     }
 }
@@ -359,6 +368,9 @@ impl Core<'_> {
             let budget = Duration::from_secs_f64(self.state.settings.up_time_ms.max(1.0) / 1e3);
             let st = r.render_progressive(gpu, &self.state.scene, Some(budget))?;
             self.frame_done = st.done;
+            if st.bricks_drawn > 0 {
+                self.times.render.push((st.ms, st.bricks_drawn));
+            }
             self.ui_state.frame_fraction = if st.done { 1.0 } else { 0.5 };
             self.ui_state.frame_text = format!(
                 "{} bricks in {:.0} ms{}, {} units, {} uploads",
