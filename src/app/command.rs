@@ -200,6 +200,50 @@ pub enum AppCommand {
         #[serde(default)]
         delete: bool,
     },
+    /// Run an OpenCL kernel in FluoRender's `kernel_main` form on the current channel (or
+    /// `channel`); the result becomes a new channel `<name>_CL` next to it (or replaces a
+    /// channel already named `_CL`). Build errors are reported at the lines of `source`.
+    RunKernel {
+        /// The kernel's OpenCL C source.
+        source: String,
+        /// Its file name, for messages (default `kernel.cl`).
+        #[serde(default = "default_kernel_name")]
+        name: String,
+        /// Channel (default: the current one).
+        #[serde(default)]
+        channel: Option<usize>,
+    },
+    /// Run a built-in filter (`box`, `gauss`, `median`, `min`, `max`, `sobel`, `laplacian`,
+    /// `morph-gradient`, `binarize`, `sharpen`, `background`) on the current channel (or
+    /// `channel`), as `run-kernel` does.
+    RunFilter {
+        /// The filter's name.
+        builtin: String,
+        /// Channel (default: the current one).
+        #[serde(default)]
+        channel: Option<usize>,
+    },
+    /// Save the scene as a FluoRender 2.34 XML project; channels read from no file are written
+    /// next to it as NRRD.
+    SaveProject {
+        /// The `.vrp` file.
+        path: PathBuf,
+    },
+    /// Render a rotation movie as PNG frames `frame_0000.png`… into `dir`: `frames` frames over
+    /// `degrees` about the view's `axis`; the camera is put back afterwards.
+    ExportMovie {
+        /// Output folder (created if needed).
+        dir: PathBuf,
+        /// Number of frames (default 36).
+        #[serde(default = "default_frames")]
+        frames: u32,
+        /// Total rotation, degrees (default 360).
+        #[serde(default = "default_degrees")]
+        degrees: f64,
+        /// Axis of the view: `x`, `y` (default) or `z`.
+        #[serde(default)]
+        axis: MovieAxis,
+    },
 }
 
 impl AppCommand {
@@ -215,10 +259,34 @@ impl AppCommand {
                 | AppCommand::ShowPanel { .. }
                 | AppCommand::ResizeWindow { .. }
                 | AppCommand::MinimizeWindow { .. }
+                | AppCommand::SaveProject { .. }
+                | AppCommand::ExportMovie { .. }
         )
     }
 }
 
+/// The view axis a movie rotates about.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MovieAxis {
+    /// The view's horizontal axis.
+    X,
+    /// The view's vertical axis.
+    #[default]
+    Y,
+    /// The viewing direction.
+    Z,
+}
+
+fn default_kernel_name() -> String {
+    "kernel.cl".into()
+}
+fn default_frames() -> u32 {
+    36
+}
+fn default_degrees() -> f64 {
+    360.0
+}
 fn yes() -> bool {
     true
 }

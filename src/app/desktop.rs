@@ -41,6 +41,18 @@ pub struct DesktopOptions {
     pub brick_size: u32,
     /// Frame time budget, ms (FluoRender `up_time`, default 100).
     pub up_time_ms: f64,
+    /// OpenCL device for filters (`--cl-device`).
+    pub cl_device: Option<String>,
+}
+
+/// A movie being recorded: one capture-quality frame per UI frame.
+struct MovieRecorder {
+    dir: PathBuf,
+    frames: u32,
+    degrees: f64,
+    axis: super::MovieAxis,
+    next: u32,
+    start: crate::scene::Camera,
 }
 
 /// GL objects of the window, dropped before the context (they hold it alive).
@@ -110,6 +122,7 @@ struct Core<'a> {
     times: FrameTimes,
     error: Option<anyhow::Error>,
     shot: Option<(PathBuf, u8)>,
+    movie: Option<MovieRecorder>,
     gfx: Option<Gfx>,
 }
 
@@ -154,6 +167,7 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         times: FrameTimes::default(),
         error: None,
         shot: None,
+        movie: None,
         gfx: None,
         opts,
     };
@@ -167,6 +181,8 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         up_time_ms: app.core.opts.up_time_ms,
         ..RendererSettings::default()
     };
+    app.core.state.assets = assets.clone();
+    app.core.state.cl_device = app.core.opts.cl_device.clone();
     window::run("FluoRender", size[0], size[1], &mut app)?;
     let summary = app.core.times.summary();
     if app.core.opts.exit_after_frames.is_some() || app.core.opts.script.is_some() {
@@ -243,6 +259,15 @@ impl Core<'_> {
                 }
                 return;
             }
+            AppCommand::ExportMovie {
+                dir,
+                frames,
+                degrees,
+                axis,
+            } => {
+                self.start_movie(dir.clone(), *frames, *degrees, *axis);
+                return;
+            }
             _ => {}
         }
         match self.state.prepare(&cmd) {
@@ -316,6 +341,92 @@ impl Core<'_> {
                 .ui_state
                 .log(format!("{name}: cancelled; nothing was changed")),
         }
+    }
+
+    fn start_movie(&mut self, dir: PathBuf, frames: u32, degrees: f64, axis: super::MovieAxis) {
+        if self.movie.is_some() || self.job.is_some() {
+            self.ui_state
+                .log("busy: wait for the running job or movie, or cancel it first");
+            return;
+        }
+        let checked = super::state::check_movie(frames, degrees).and_then(|()| {
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))
+        });
+        if let Err(e) = checked {
+            self.fail("export-movie", e);
+            return;
+        }
+        self.ui_state.log(format!(
+            "started: movie of {frames} frames into {}",
+            dir.display()
+        ));
+        self.movie = Some(MovieRecorder {
+            dir,
+            frames,
+            degrees,
+            axis,
+            next: 0,
+            start: self.state.scene.camera.clone(),
+        });
+    }
+
+    /// Renders the movie's next frame at capture quality (the scene's camera turned for it),
+    /// writes it, and puts the camera back after the last frame or on Cancel.
+    fn movie_step(&mut self, gpu: &GpuContext) {
+        let Some(m) = self.movie.as_mut() else { return };
+        let cancel = std::mem::take(&mut self.ui_state.cancel_job);
+        let mut end: Option<anyhow::Result<String>> = None;
+        if cancel {
+            end = Some(Ok(format!(
+                "movie cancelled after {} of {} frames",
+                m.next, m.frames
+            )));
+        } else {
+            let i = m.next;
+            let path = super::movie_frame_path(&m.dir, i);
+            self.state.scene.camera =
+                super::movie_camera(&m.start, m.axis, m.degrees, m.frames, i);
+            let shot = AppCommand::Screenshot { path };
+            let r = match self.gfx.as_mut() {
+                Some(g) => self
+                    .state
+                    .apply(&shot, Some(gpu), self.assets, &mut g.volume)
+                    .map(|_| ()),
+                None => Err(anyhow::anyhow!("no GL objects")),
+            };
+            m.next += 1;
+            match r {
+                Err(e) => end = Some(Err(e)),
+                Ok(()) if m.next >= m.frames => {
+                    end = Some(Ok(format!(
+                        "movie: {} frames over {}° about {:?} in {}",
+                        m.frames,
+                        m.degrees,
+                        m.axis,
+                        m.dir.display()
+                    )))
+                }
+                Ok(()) => {}
+            }
+            self.ui_state.job = Some((
+                "export-movie".into(),
+                m.next as f32 / m.frames as f32,
+                format!("frame {} of {}", m.next, m.frames),
+            ));
+        }
+        if let Some(end) = end {
+            if let Some(m) = self.movie.take() {
+                self.state.scene.camera = m.start;
+            }
+            self.ui_state.job = None;
+            match end {
+                Ok(line) => self.ui_state.log(line),
+                Err(e) => self.fail("export-movie", e),
+            }
+        }
+        // The view shows the frame's camera now, and the start camera again at the end.
+        self.scene_changed();
     }
 
     /// Draws what the budget allows of the volume frame and shows it in the display texture.
@@ -418,6 +529,7 @@ impl Desktop<'_> {
             && self.core.frame_done
             && self.core.pending.is_empty()
             && self.core.shot.is_none()
+            && self.core.movie.is_none()
         {
             if let Some(cmd) = self.core.script.pop_front() {
                 self.core.script_started = true;
@@ -436,6 +548,7 @@ impl Desktop<'_> {
             self.core.dispatch(gpu, cmd);
         }
         self.core.poll_job();
+        self.core.movie_step(gpu);
         let mut window_shot = None;
         // A window screenshot waits two frames, so panel changes asked for just before it
         // (a tab brought to the front) are drawn.
@@ -489,7 +602,8 @@ impl Desktop<'_> {
         let script_done = self.core.script.is_empty()
             && self.core.pending.is_empty()
             && self.core.job.is_none()
-            && self.core.shot.is_none();
+            && self.core.shot.is_none()
+            && self.core.movie.is_none();
         if let Some(n) = self.core.opts.exit_after_frames {
             if self.core.frames >= n && script_done && self.core.frame_done {
                 return Ok(FrameControl::Exit);
@@ -512,6 +626,7 @@ impl Desktop<'_> {
             || !self.core.pending.is_empty()
             || self.core.ui_state.interacting
             || self.core.shot.is_some()
+            || self.core.movie.is_some()
             || self.core.opts.exit_after_frames.is_some();
         Ok(if busy {
             FrameControl::Continue

@@ -8,5 +8,5 @@ pub mod desktop;
 pub mod jobs;
 mod state;
 
-pub use command::{AppCommand, Script};
-pub use state::{AppState, BrushTool, CommandOutcome};
+pub use command::{AppCommand, MovieAxis, Script};
+pub use state::{movie_camera, movie_frame_path, AppState, BrushTool, CommandOutcome, KernelReport, OpenedProject};

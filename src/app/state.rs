@@ -13,6 +13,9 @@ use anyhow::{bail, Context as _};
 use std::collections::HashMap;
 use std::sync::Arc;
 
+mod tools;
+pub use tools::{check_movie, movie_camera, movie_frame_path, KernelReport, OpenedProject};
+
 /// What one command did.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct CommandOutcome {
@@ -49,7 +52,17 @@ pub struct AppState {
     pub brush: BrushTool,
     /// Something changed since the last load or save (closing asks first).
     pub modified: bool,
+    /// Shaders and kernels (filters run the built-ins from here).
+    pub assets: crate::assets::Assets,
+    /// OpenCL device selector for filters (`--cl-device`).
+    pub cl_device: Option<String>,
+    /// The last kernel or filter run: what it made, or its build errors at their lines.
+    pub kernel_report: Option<KernelReport>,
+    /// The project the scene was opened from or last saved as (a save keeps its unknown keys).
+    pub project: Option<OpenedProject>,
     selectors: HashMap<usize, Selector>,
+    /// The files channel sources were read from (by source), for project saves.
+    data_files: Vec<(Arc<dyn crate::scene::VoxelSource>, crate::project::DataFile)>,
 }
 
 /// The brush tool as the brush panel sets it.
@@ -94,7 +107,12 @@ impl AppState {
             },
             brush: BrushTool::default(),
             modified: false,
+            assets: crate::assets::Assets::embedded(),
+            cl_device: None,
+            kernel_report: None,
+            project: None,
             selectors: HashMap::new(),
+            data_files: Vec::new(),
         }
     }
 
@@ -104,6 +122,8 @@ impl AppState {
         self.selected = 0;
         self.selectors.clear();
         self.modified = false;
+        self.project = None;
+        self.data_files.clear();
     }
 
     /// The part of a long command (load, extract) that may run off the UI thread, or `None`
@@ -136,6 +156,7 @@ impl AppState {
             }
             AppCommand::Load { paths } => Box::new(move |ctx: &JobCtx| {
                 let mut channels = Vec::new();
+                let mut files = Vec::new();
                 for (i, p) in paths.iter().enumerate() {
                     ctx.check()?;
                     ctx.progress(
@@ -143,12 +164,23 @@ impl AppState {
                         format!("reading {}", p.display()),
                     );
                     let one = crate::batch::render_cmd::file_scene(std::slice::from_ref(p), 0)?;
+                    for (k, c) in one.channels.iter().enumerate() {
+                        files.push((
+                            c.source.clone(),
+                            crate::project::DataFile {
+                                path: std::path::absolute(p).unwrap_or_else(|_| p.clone()),
+                                channel: k,
+                                time: 0,
+                            },
+                        ));
+                    }
                     channels.extend(one.channels);
                 }
                 ctx.check()?;
                 let scene = Scene::new(channels);
                 Ok(Box::new(move |s: &mut AppState| {
                     s.replace_scene(scene);
+                    s.data_files = files;
                     Ok(CommandOutcome::text(format!(
                         "loaded {} channel(s)",
                         s.scene.channels.len()
@@ -167,6 +199,7 @@ impl AppState {
                     }
                     let missing = loaded.missing.len();
                     s.replace_scene(loaded.scene);
+                    s.remember_project(p, loaded.channel_of_volume);
                     Ok(CommandOutcome::text(format!(
                         "opened {} ({} channels{})",
                         path.display(),
@@ -220,7 +253,7 @@ impl AppState {
                     }) as Apply)
                 })
             }
-            _ => return None,
+            _ => return self.prepare_tool(cmd),
         }))
     }
 
@@ -560,6 +593,12 @@ impl AppState {
                 self.brush.params.threshold = t;
                 CommandOutcome::text(format!("auto threshold {t:.4}"))
             }
+            AppCommand::ExportMovie {
+                dir,
+                frames,
+                degrees,
+                axis,
+            } => self.export_movie(dir, *frames, *degrees, *axis, gpu, assets, renderer)?,
             AppCommand::WindowScreenshot { .. }
             | AppCommand::ShowPanel { .. }
             | AppCommand::ResizeWindow { .. }
@@ -572,7 +611,10 @@ impl AppState {
             AppCommand::LoadDemo { .. }
             | AppCommand::Load { .. }
             | AppCommand::OpenProject { .. }
-            | AppCommand::Extract { .. } => {
+            | AppCommand::Extract { .. }
+            | AppCommand::RunKernel { .. }
+            | AppCommand::RunFilter { .. }
+            | AppCommand::SaveProject { .. } => {
                 bail!("{cmd:?} runs as a job (AppState::prepare); this is a bug")
             }
         })

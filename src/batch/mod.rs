@@ -125,6 +125,7 @@ fn desktop(cli: &Cli, assets: &Assets) -> anyhow::Result<()> {
             size: d.window_size.map(|(w, h)| [w, h]),
             brick_size: d.brick_size,
             up_time_ms: d.up_time_ms,
+            cl_device: cli.cl_device.clone(),
         },
         assets,
     )

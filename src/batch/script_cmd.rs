@@ -32,9 +32,15 @@ pub(super) fn run(cli: &Cli, args: &ScriptArgs, assets: &Assets) -> anyhow::Resu
     let mut gpu: Option<GpuContext> = None;
     let mut renderer = None;
     let mut state = AppState::new(Scene::new(Vec::new()), [w, h]);
+    state.assets = assets.clone();
+    state.cl_device = cli.cl_device.clone();
     let mut log = Vec::new();
     for (i, cmd) in script.actions.iter().enumerate() {
-        if matches!(cmd, crate::app::AppCommand::Screenshot { .. }) && gpu.is_none() {
+        if matches!(
+            cmd,
+            crate::app::AppCommand::Screenshot { .. } | crate::app::AppCommand::ExportMovie { .. }
+        ) && gpu.is_none()
+        {
             gpu = Some(GpuContext::headless(backend)?);
         }
         let outcome = state

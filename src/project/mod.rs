@@ -14,6 +14,7 @@
 //! lists every place it was looked for ([`MissingData`]). Malformed INI lines are reported with
 //! their line numbers ([`tree::BadLine`]) and skipped. This module knows nothing of GL or CL.
 
+mod from_scene;
 pub mod model;
 pub mod paths;
 pub mod tree;
@@ -22,6 +23,7 @@ pub use model::{
     Layer, Project, ProjectGroup, ProjectSettings, ProjectView, ProjectVolume, ScaleBar,
     ViewOverlays,
 };
+pub use from_scene::{save_scene, DataFile, SavedProject};
 pub use tree::{Container, Tree};
 
 use crate::scene::{Group, MixMode, Scene, SceneChannel, ToneMap};

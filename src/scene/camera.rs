@@ -180,6 +180,15 @@ impl Camera {
         self.orientation = [n.x, n.y, n.z, n.w];
     }
 
+    /// Rotates the camera about its viewing axis by `deg` degrees (a roll; the data turns
+    /// counter-clockwise on screen for positive angles).
+    pub fn roll(&mut self, deg: f64) {
+        let q = self.quat();
+        let forward = q * DVec3::Z;
+        let n = (DQuat::from_axis_angle(forward, -deg.to_radians()) * q).normalize();
+        self.orientation = [n.x, n.y, n.z, n.w];
+    }
+
     /// Moves the data by `dx`, `dy` pixels of a view `h` pixels high (right/middle drag).
     pub fn pan(&mut self, dx_px: f64, dy_px: f64, h: u32) {
         let q = self.quat();

@@ -110,6 +110,49 @@ pub fn map_build_log(log: &str, file: &str) -> String {
     out.join("\n")
 }
 
+/// One compiler message of a build log, at a line of the user's file.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BuildMessage {
+    /// Line (1-based) in the user's file.
+    pub line: u32,
+    /// Column (1-based).
+    pub column: u32,
+    /// What the compiler says (`error: …`, `warning: …`).
+    pub text: String,
+}
+
+impl BuildMessage {
+    /// Whether it is an error (not a warning or note).
+    pub fn is_error(&self) -> bool {
+        self.text.contains("error")
+    }
+}
+
+/// The located messages of a build log (as [`map_build_log`] leaves it): every
+/// `FILE:LINE:COL: message` line, in order; the compiler's echo of the source and its caret
+/// lines are left out.
+pub fn build_messages(log: &str) -> Vec<BuildMessage> {
+    let mut out = Vec::new();
+    for line in log.lines() {
+        let Some((_, end)) = location_token(line) else {
+            continue;
+        };
+        let mut parts = line[end + 1..].splitn(3, ':');
+        let (Some(l), Some(c), Some(rest)) = (parts.next(), parts.next(), parts.next()) else {
+            continue;
+        };
+        let (Ok(l), Ok(c)) = (l.parse::<u32>(), c.parse::<u32>()) else {
+            continue;
+        };
+        out.push(BuildMessage {
+            line: l,
+            column: c,
+            text: rest.trim().to_string(),
+        });
+    }
+    out
+}
+
 /// Byte range of the source-name token before the first `:LINE:COL:` in `line`.
 fn location_token(line: &str) -> Option<(usize, usize)> {
     let b = line.as_bytes();
@@ -184,6 +227,17 @@ pub fn signature_problem(type_names: &[Option<String>], dwl: &str) -> Option<Str
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn build_messages_are_located() {
+        let log = "#### ocl banner\n<stdin>:4:9: error: use of undeclared identifier 'q'\n  result[i] = q;\n        ^\n<stdin>:7:1: warning: no newline\n1 error generated.";
+        let m = build_messages(&map_build_log(log, "my kernel.cl"));
+        assert_eq!(m.len(), 2);
+        assert_eq!((m[0].line, m[0].column), (4, 9));
+        assert_eq!(m[0].text, "error: use of undeclared identifier 'q'");
+        assert!(m[0].is_error() && !m[1].is_error());
+        assert_eq!(m[1].line, 7);
+    }
 
     #[test]
     fn rewriting_keeps_lines_and_patches_defines() {
