@@ -385,8 +385,7 @@ impl Core<'_> {
         } else {
             let i = m.next;
             let path = super::movie_frame_path(&m.dir, i);
-            self.state.scene.camera =
-                super::movie_camera(&m.start, m.axis, m.degrees, m.frames, i);
+            self.state.scene.camera = super::movie_camera(&m.start, m.axis, m.degrees, m.frames, i);
             let shot = AppCommand::Screenshot { path };
             let r = match self.gfx.as_mut() {
                 Some(g) => self

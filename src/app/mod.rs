@@ -9,4 +9,7 @@ pub mod jobs;
 mod state;
 
 pub use command::{AppCommand, MovieAxis, Script};
-pub use state::{movie_camera, movie_frame_path, AppState, BrushTool, CommandOutcome, KernelReport, OpenedProject};
+pub use state::{
+    movie_camera, movie_frame_path, AppState, BrushTool, CommandOutcome, KernelReport,
+    OpenedProject,
+};

@@ -19,11 +19,11 @@ pub mod model;
 pub mod paths;
 pub mod tree;
 
+pub use from_scene::{save_scene, DataFile, SavedProject};
 pub use model::{
     Layer, Project, ProjectGroup, ProjectSettings, ProjectView, ProjectVolume, ScaleBar,
     ViewOverlays,
 };
-pub use from_scene::{save_scene, DataFile, SavedProject};
 pub use tree::{Container, Tree};
 
 use crate::scene::{Group, MixMode, Scene, SceneChannel, ToneMap};

@@ -17,6 +17,12 @@ pub enum Purpose {
     Screenshot,
     /// Where to save a screenshot of the whole window.
     WindowScreenshot,
+    /// An OpenCL kernel to edit.
+    OpenKernel,
+    /// Where to save the edited kernel.
+    SaveKernel,
+    /// Where to save the scene as a project.
+    SaveProject,
 }
 
 impl Purpose {
@@ -27,6 +33,9 @@ impl Purpose {
             Purpose::SaveMask => "Save mask",
             Purpose::Screenshot => "Save screenshot",
             Purpose::WindowScreenshot => "Save window screenshot",
+            Purpose::OpenKernel => "Open kernel",
+            Purpose::SaveKernel => "Save kernel",
+            Purpose::SaveProject => "Save project",
         }
     }
 
@@ -37,6 +46,8 @@ impl Purpose {
             Purpose::OpenProject => &["vrp"],
             Purpose::SaveMask => &["msk", "nrrd", "tif"],
             Purpose::Screenshot | Purpose::WindowScreenshot => &["png"],
+            Purpose::OpenKernel | Purpose::SaveKernel => &["cl"],
+            Purpose::SaveProject => &["vrp"],
         }
     }
 }

@@ -16,12 +16,28 @@ pub fn menu_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppComma
             if ui.menu_item("Open project...") {
                 st.file_dialog = Some(FileDialog::open(Purpose::OpenProject));
             }
+            if ui.menu_item("Open kernel...") {
+                st.file_dialog = Some(FileDialog::open(Purpose::OpenKernel));
+            }
             if ui.menu_item("Load the demo atlas") {
                 out.push(AppCommand::LoadDemo {
                     channels: crate::volume::demo::DEFAULT_CHANNELS,
                 });
             }
             ui.separator();
+            if ui.menu_item("Save project") {
+                match app.project.as_ref().map(|p| p.project.file.clone()) {
+                    Some(path) if !path.as_os_str().is_empty() => {
+                        out.push(AppCommand::SaveProject { path })
+                    }
+                    _ => {
+                        st.file_dialog = Some(FileDialog::save(Purpose::SaveProject, "project.vrp"))
+                    }
+                }
+            }
+            if ui.menu_item("Save project as...") {
+                st.file_dialog = Some(FileDialog::save(Purpose::SaveProject, "project.vrp"));
+            }
             if ui.menu_item("Save mask...") {
                 st.file_dialog = Some(FileDialog::save(Purpose::SaveMask, "mask.msk"));
             }
@@ -34,6 +50,9 @@ pub fn menu_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppComma
             }
             if ui.menu_item("Screenshot of the window...") {
                 st.file_dialog = Some(FileDialog::save(Purpose::WindowScreenshot, "window.png"));
+            }
+            if ui.menu_item("Export movie...") {
+                st.movie_dialog = Some(super::movie::MovieDialog::default());
             }
             ui.separator();
             if ui.menu_item_config("Quit").shortcut("Ctrl+Q").build() {
@@ -82,6 +101,22 @@ pub fn file_chosen(
         Purpose::SaveMask => out.push(AppCommand::SaveMask { path: first }),
         Purpose::Screenshot => out.push(AppCommand::Screenshot { path: first }),
         Purpose::WindowScreenshot => st.desktop.push(DesktopAction::WindowScreenshot(first)),
+        Purpose::SaveProject => out.push(AppCommand::SaveProject { path: first }),
+        Purpose::OpenKernel => {
+            let line = match st.kernel.open(&first) {
+                Ok(()) => format!("opened the kernel {}", first.display()),
+                Err(e) => format!("cannot open the kernel {}: {e}", first.display()),
+            };
+            st.log(line);
+            st.show_panel = Some("kernel".into());
+        }
+        Purpose::SaveKernel => {
+            let line = match st.kernel.save_to(&first) {
+                Ok(()) => format!("saved the kernel {}", first.display()),
+                Err(e) => format!("cannot save the kernel {}: {e}", first.display()),
+            };
+            st.log(line);
+        }
     }
 }
 

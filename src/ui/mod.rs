@@ -8,8 +8,10 @@
 
 pub mod brush;
 pub mod file_dialog;
+pub mod kernel;
 pub mod layers;
 pub mod menu;
+pub mod movie;
 pub mod output;
 pub mod properties;
 pub mod render_view;
@@ -52,6 +54,10 @@ pub struct UiState {
     pub show_panel: Option<String>,
     /// Actions the desktop loop handles itself (window screenshot, movie export).
     pub desktop: Vec<DesktopAction>,
+    /// The kernel editor's text and file.
+    pub kernel: kernel::KernelEditor,
+    /// The movie export dialog, when open.
+    pub movie_dialog: Option<movie::MovieDialog>,
 }
 
 /// What a panel asks of the desktop loop rather than of the state.
@@ -166,6 +172,9 @@ pub fn panels_ui(
             if let Some(_t) = tab("Brush") {
                 brush::brush_ui(ui, app, st, out);
             }
+            if let Some(_t) = tab("Kernel") {
+                kernel::kernel_ui(ui, app, st, out);
+            }
         }
     });
     ui.window("Status")
@@ -200,6 +209,7 @@ pub fn panels_ui(
             });
         st.show_log = open;
     }
+    movie::movie_dialog_ui(ui, app, st, out);
     menu::confirm_close_ui(ui, app, st);
 }
 

@@ -126,25 +126,21 @@ impl AppState {
                 },
                 *channel,
             )),
-            AppCommand::RunFilter { builtin, channel } => Some(
-                match BuiltinFilter::from_name(builtin) {
+            AppCommand::RunFilter { builtin, channel } => {
+                Some(match BuiltinFilter::from_name(builtin) {
                     Some(b) => self.prepare_filter(FilterKernel::Builtin(b), *channel),
                     None => Err(anyhow::anyhow!(
                         "run-filter: unknown built-in {builtin:?}; one of {}",
                         BuiltinFilter::ALL.map(|b| b.name()).join(", ")
                     )),
-                },
-            ),
+                })
+            }
             AppCommand::SaveProject { path } => Some(Ok(self.prepare_save(path.clone()))),
             _ => None,
         }
     }
 
-    fn prepare_filter(
-        &self,
-        kernel: FilterKernel,
-        channel: Option<usize>,
-    ) -> anyhow::Result<Work> {
+    fn prepare_filter(&self, kernel: FilterKernel, channel: Option<usize>) -> anyhow::Result<Work> {
         let c = self.channel(channel)?;
         let ch: SceneChannel = self.scene.channels[c].clone();
         let assets = self.assets.clone();
@@ -176,7 +172,7 @@ impl AppState {
                     }
                     let n = add_result(s, c, out.volume);
                     let summary = format!(
-                        "{label} on channel {c} ({source_name}) → channel {n} ({}), {} in {:.0} ms",
+                        "{label} on channel {c} ({source_name}) -> channel {n} ({}), {} in {:.0} ms",
                         s.scene.channels[n].name,
                         match out.backend {
                             Backend::Opencl => "OpenCL",
@@ -195,7 +191,7 @@ impl AppState {
                 Err(e) => {
                     // The report reaches the state, the scene stays as it was.
                     let messages = match &e {
-                        FilterError::Build { log, .. } => build_messages(log),
+                        FilterError::Build { log, file, .. } => build_messages(log, file),
                         _ => Vec::new(),
                     };
                     let err = anyhow::Error::new(e);

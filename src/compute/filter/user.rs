@@ -128,15 +128,23 @@ impl BuildMessage {
     }
 }
 
-/// The located messages of a build log (as [`map_build_log`] leaves it): every
+/// The located messages of a build log as [`map_build_log`] leaves it for `file`: every
 /// `FILE:LINE:COL: message` line, in order; the compiler's echo of the source and its caret
 /// lines are left out.
-pub fn build_messages(log: &str) -> Vec<BuildMessage> {
+pub fn build_messages(log: &str, file: &str) -> Vec<BuildMessage> {
     let mut out = Vec::new();
+    let named = format!("{file}:");
     for line in log.lines() {
-        let Some((_, end)) = location_token(line) else {
+        // The file's own name first (it may hold spaces), else any `NAME:LINE:COL:`.
+        let located = line
+            .find(&named)
+            .map(|p| (p, p + file.len()))
+            .or_else(|| location_token(line));
+        let Some((start, end)) = located else {
             continue;
         };
+        // Some compilers put the severity first (`error: FILE:LINE:COL: message`).
+        let prefix = line[..start].trim();
         let mut parts = line[end + 1..].splitn(3, ':');
         let (Some(l), Some(c), Some(rest)) = (parts.next(), parts.next(), parts.next()) else {
             continue;
@@ -147,7 +155,11 @@ pub fn build_messages(log: &str) -> Vec<BuildMessage> {
         out.push(BuildMessage {
             line: l,
             column: c,
-            text: rest.trim().to_string(),
+            text: if prefix.is_empty() {
+                rest.trim().to_string()
+            } else {
+                format!("{prefix} {}", rest.trim())
+            },
         });
     }
     out
@@ -231,12 +243,17 @@ mod tests {
     #[test]
     fn build_messages_are_located() {
         let log = "#### ocl banner\n<stdin>:4:9: error: use of undeclared identifier 'q'\n  result[i] = q;\n        ^\n<stdin>:7:1: warning: no newline\n1 error generated.";
-        let m = build_messages(&map_build_log(log, "my kernel.cl"));
+        let m = build_messages(&map_build_log(log, "my kernel.cl"), "my kernel.cl");
         assert_eq!(m.len(), 2);
         assert_eq!((m[0].line, m[0].column), (4, 9));
         assert_eq!(m[0].text, "error: use of undeclared identifier 'q'");
         assert!(m[0].is_error() && !m[1].is_error());
         assert_eq!(m[1].line, 7);
+        let pocl = "error: bad.cl:21:12: use of undeclared identifier 'q'";
+        let m = build_messages(pocl, "bad.cl");
+        assert_eq!((m[0].line, m[0].column), (21, 12));
+        assert_eq!(m[0].text, "error: use of undeclared identifier 'q'");
+        assert!(m[0].is_error());
     }
 
     #[test]
