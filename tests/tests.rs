@@ -53,5 +53,7 @@ mod script;
 mod segment;
 #[path = "it/shaders.rs"]
 mod shaders;
+#[path = "it/tools.rs"]
+mod tools;
 #[path = "it/window.rs"]
 mod window;

@@ -4,13 +4,13 @@ use crate::support::{read_png, run, scratch, skip_or_fail, text};
 use std::process::{Child, Command, Stdio};
 
 /// An Xvfb server on a free display, killed on drop.
-struct Xvfb {
+pub(crate) struct Xvfb {
     child: Child,
-    display: String,
+    pub(crate) display: String,
 }
 
 impl Xvfb {
-    fn start() -> Option<Self> {
+    pub(crate) fn start() -> Option<Self> {
         for n in 90..400 {
             let lock = format!("/tmp/.X{n}-lock");
             let socket = format!("/tmp/.X11-unix/X{n}");
