@@ -161,6 +161,10 @@ impl Project {
     }
 }
 
+fn canonical(p: &Path) -> PathBuf {
+    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
 /// A file name part from a channel name (letters, digits, `-`, `_`, `.`).
 fn file_stem(name: &str) -> String {
     let s: String = name
@@ -183,11 +187,12 @@ fn file_stem(name: &str) -> String {
 
 /// Saves `scene` as a FluoRender 2.34 XML project at `file`.
 ///
-/// `data[c]` is the file channel `c` was read from; channels without one are first written as
-/// NRRD into `<project stem>_data/` next to the project. With `base` (the project the scene
-/// was opened from, and its `channel_of_volume`), what the scene does not hold is kept: unknown
-/// keys, settings, overlays, each volume's file fields, and volumes whose data was missing;
-/// channels added since (extracted, filtered) are appended. `progress(fraction, message)` is
+/// `data[c]` is the file channel `c`'s voxels are in; channels without one (demo, extracted,
+/// filtered channels) are first written as NRRD into `<project stem>_data/` next to the
+/// project. With `base` (the project the scene was opened from, and its `channel_of_volume`),
+/// what the scene does not hold is kept: unknown keys, settings, overlays, each volume's file
+/// fields (unless its voxels were written anew), and volumes whose data was missing; channels
+/// added since are appended. `progress(fraction, message)` is
 /// called per channel written.
 pub fn save_scene(
     scene: &Scene,
@@ -204,24 +209,17 @@ pub fn save_scene(
     let mut data: Vec<Option<DataFile>> = (0..scene.channels.len())
         .map(|c| data.get(c).cloned().flatten())
         .collect();
-    // Channels a base volume already stores keep that volume's file.
+    // Which base volume shows each channel (its other fields are kept).
     let mut from_base = vec![None; scene.channels.len()];
-    if let Some((b, map)) = base {
+    if let Some((_, map)) = base {
         for (i, c) in map.iter().enumerate() {
-            if let (Some(c), Some(v)) = (c, b.volumes.get(i)) {
-                if *c < from_base.len() {
-                    from_base[*c] = Some(i);
-                    if data[*c].is_none() {
-                        data[*c] = v.resolved.clone().map(|path| DataFile {
-                            path,
-                            channel: v.cur_chan,
-                            time: v.cur_time,
-                        });
-                    }
-                }
+            if let Some(c) = c.filter(|c| *c < from_base.len()) {
+                from_base[c] = Some(i);
             }
         }
     }
+    // Files in use are never overwritten (a lazily read channel may still read one).
+    let in_use: HashSet<PathBuf> = data.iter().flatten().map(|d| canonical(&d.path)).collect();
     let names = unique_names(scene);
     let missing: Vec<usize> = (0..scene.channels.len())
         .filter(|&c| data[c].is_none())
@@ -239,7 +237,13 @@ pub fn save_scene(
             );
             let mut vol = crate::segment::selector::volume_of(ch);
             vol.name = names[c].clone();
-            let path = folder.join(format!("{c:03}_{}.nrrd", file_stem(&names[c])));
+            let stem = format!("{c:03}_{}", file_stem(&names[c]));
+            let mut path = folder.join(format!("{stem}.nrrd"));
+            let mut k = 2;
+            while in_use.contains(&canonical(&path)) {
+                path = folder.join(format!("{stem}_{k}.nrrd"));
+                k += 1;
+            }
             crate::io::write_volume(&path, &vol)
                 .with_context(|| format!("cannot write channel {c} to {}", path.display()))?;
             let d = DataFile {
@@ -289,6 +293,15 @@ fn merge(
                 let mut v = bv.clone();
                 v.name = fv.name.clone();
                 v.dims = fv.dims;
+                if fv.resolved.as_deref().map(canonical) != bv.resolved.as_deref().map(canonical) {
+                    // Its voxels changed (a filter in place) and were written anew.
+                    v.path = fv.path.clone();
+                    v.resolved = fv.resolved.clone();
+                    v.cur_chan = fv.cur_chan;
+                    v.cur_time = fv.cur_time;
+                    v.reader_type = fv.reader_type;
+                    v.spacing = fv.spacing;
+                }
                 if fv.settings != bv.scene_settings() {
                     v.settings = fv.settings.clone();
                     v.enables = Enables::default();

@@ -298,6 +298,31 @@ fn a_demo_scene_saved_as_a_project_opens_as_it_was() {
     let c = opened(&file2);
     assert_eq!(c.channels.len(), 4);
     assert!(volume_of(&c.channels[3]).voxels == volume_of(&t.scene.channels[3]).voxels);
+    // A filter in place on the saved `_CL` channel: the next save writes its voxels anew.
+    t.apply(
+        &AppCommand::RunFilter {
+            builtin: "max".into(),
+            channel: Some(3),
+        },
+        None,
+        &assets,
+        &mut None,
+    )
+    .unwrap();
+    assert_eq!(t.scene.channels.len(), 4);
+    t.apply(
+        &AppCommand::SaveProject {
+            path: file2.clone(),
+        },
+        None,
+        &assets,
+        &mut None,
+    )
+    .unwrap();
+    let c = opened(&file2);
+    assert_eq!(c.channels.len(), 4);
+    assert!(volume_of(&c.channels[3]).voxels == volume_of(&t.scene.channels[3]).voxels);
+    assert!(volume_of(&c.channels[0]).voxels == volume_of(&t.scene.channels[0]).voxels);
 
     let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
         return;
