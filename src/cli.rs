@@ -616,6 +616,25 @@ pub struct RenderArgs {
     /// done, and report the first frame; without it the frame is drawn in one go.
     #[arg(long, value_name = "MS")]
     pub budget_ms: Option<f64>,
+    /// Also write a rotation movie: PNG frames `frame_0000.png`… into DIR (frame 0 is the
+    /// `-o` image), `--frames` frames over `--degrees` about the view's `--axis`.
+    #[arg(long, value_name = "DIR")]
+    pub movie: Option<PathBuf>,
+    /// Frames of `--movie`.
+    #[arg(long, default_value_t = 36, value_name = "N", requires = "movie")]
+    pub frames: u32,
+    /// Total rotation of `--movie`, degrees.
+    #[arg(
+        long,
+        default_value_t = 360.0,
+        value_name = "D",
+        allow_hyphen_values = true,
+        requires = "movie"
+    )]
+    pub degrees: f64,
+    /// Axis of the view `--movie` turns about.
+    #[arg(long, value_enum, default_value_t = crate::app::MovieAxis::Y, requires = "movie")]
+    pub axis: crate::app::MovieAxis,
     /// Print what was done as JSON instead of text.
     #[arg(long)]
     pub json: bool,

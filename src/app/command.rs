@@ -266,7 +266,7 @@ impl AppCommand {
 }
 
 /// The view axis a movie rotates about.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum MovieAxis {
     /// The view's horizontal axis.

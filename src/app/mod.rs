@@ -10,6 +10,6 @@ mod state;
 
 pub use command::{AppCommand, MovieAxis, Script};
 pub use state::{
-    movie_camera, movie_frame_path, AppState, BrushTool, CommandOutcome, KernelReport,
+    check_movie, movie_camera, movie_frame_path, AppState, BrushTool, CommandOutcome, KernelReport,
     OpenedProject,
 };

@@ -409,6 +409,16 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
     let scene_ms = t.elapsed().as_secs_f64() * 1e3;
     let (w, h) = args.size;
     let backend = cli.gl.resolve(false);
+    if args.movie.is_some() {
+        if backend == GlBackend::Window {
+            return Err(UsageError(
+                "--movie renders off-screen: use --gl auto, egl or osmesa".into(),
+            )
+            .into());
+        }
+        crate::app::check_movie(args.frames, args.degrees)
+            .map_err(|e| UsageError(e.to_string()))?;
+    }
     let (rgba, summary) = if backend == GlBackend::Window {
         let mut app = WindowRender {
             args,
@@ -432,6 +442,9 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
         if let Some(path) = &args.float {
             write_float(path, &r.output().read_rgba_f32(), w, h)?;
         }
+        if let Some(dir) = &args.movie {
+            write_movie(&gpu, &mut r, &scene, budget, dir, args)?;
+        }
         (rgba, summary(&gpu, args, &scene, scene_ms, &drawn))
     };
     let oh = summary.size[1].min((rgba.len() / 4) as u32 / summary.size[0].max(1));
@@ -440,6 +453,37 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_summary(&summary);
+    }
+    Ok(())
+}
+
+/// Renders the frames of `--movie` (the scene's camera turned per frame) into `dir`.
+fn write_movie(
+    gpu: &GpuContext,
+    r: &mut VolumeRenderer,
+    scene: &Scene,
+    budget: Option<Duration>,
+    dir: &std::path::Path,
+    args: &RenderArgs,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let (w, h) = args.size;
+    let mut s = scene.clone();
+    for i in 0..args.frames {
+        s.camera = crate::app::movie_camera(&scene.camera, args.axis, args.degrees, args.frames, i);
+        draw(gpu, r, &s, budget)?;
+        let px = r.base().read_rgba_f32();
+        let rgba = image_out::premultiplied_to_rgba8(&px, w, h, s.background.map(|c| c as f32));
+        image_out::write_png(&crate::app::movie_frame_path(dir, i), &rgba, w, h)?;
+    }
+    if !args.json {
+        eprintln!(
+            "fluorender render: movie of {} frames over {}° about {:?} in {}",
+            args.frames,
+            args.degrees,
+            args.axis,
+            dir.display()
+        );
     }
     Ok(())
 }

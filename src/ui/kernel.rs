@@ -171,9 +171,9 @@ pub fn kernel_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCom
         .allow_tab_input(true)
         .build();
     let channel = app.scene.channels.get(app.selected).map(|c| c.name.clone());
-    let busy_hint = channel.is_none();
+    let no_channel = channel.is_none();
     if ui.button("Run on the current channel") {
-        if busy_hint {
+        if no_channel {
             st.log("run kernel: there is no channel; load data first");
         } else {
             out.push(AppCommand::RunKernel {
@@ -193,7 +193,7 @@ pub fn kernel_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCom
         super::combo(ui, "##builtin", &mut st.kernel.builtin, &names);
     }
     ui.same_line();
-    if ui.button("Run built-in filter") && !busy_hint {
+    if ui.button("Run built-in filter") && !no_channel {
         if let Some(b) = BuiltinFilter::ALL.get(st.kernel.builtin) {
             out.push(AppCommand::RunFilter {
                 builtin: b.name().to_string(),
@@ -217,8 +217,8 @@ pub fn kernel_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCom
     if r.messages.is_empty() {
         return;
     }
-    // Each message with the line it points at (the lines of the editor's text).
-    let lines: Vec<&str> = st.kernel.text.split('\n').collect();
+    // Each message with the line it points at, in the source that was run.
+    let lines: Vec<&str> = r.source.split('\n').collect();
     ui.child_window("kernel messages")
         .size([0.0, 0.0])
         .border(true)

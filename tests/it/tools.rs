@@ -374,6 +374,41 @@ fn a_headless_movie_turns_the_view_and_puts_the_camera_back() {
         read_png(&dir.join("after.png")),
         read_png(&dir.join("start.png"))
     );
+
+    // `render --movie`: the same rotation from the command line; frame 0 is the `-o` image.
+    let movie2 = dir.join("render-frames");
+    let first = dir.join("first.png");
+    let o = run(
+        &[
+            "render",
+            "--demo",
+            "2",
+            "--size",
+            "80x64",
+            "--sample-rate",
+            "0.5",
+            "-o",
+            first.to_str().unwrap(),
+            "--movie",
+            movie2.to_str().unwrap(),
+            "--frames",
+            "3",
+            "--degrees",
+            "-90",
+            "--axis",
+            "z",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    check_movie(&movie2, &first, 3);
+    let o = run(&["render", "--demo", "2", "--frames", "3"], &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--frames needs --movie: {}",
+        text(&o)
+    );
 }
 
 #[test]

@@ -27,6 +27,9 @@ pub struct KernelReport {
     pub summary: String,
     /// Compiler messages at lines of the kernel source (build failures; warnings too).
     pub messages: Vec<BuildMessage>,
+    /// The source the messages' lines refer to (user kernels; empty for built-ins).
+    #[serde(skip)]
+    pub source: String,
 }
 
 /// The project the scene was opened from (or last saved as) and which channel shows each of
@@ -148,6 +151,10 @@ impl AppState {
         let opts = FilterOptions::default();
         // A user kernel needs OpenCL; a built-in only when its measured default is OpenCL.
         let wants_cl = resolve_backend(&kernel, &opts, true)? == Backend::Opencl;
+        let source = match &kernel {
+            FilterKernel::User { source, .. } => source.clone(),
+            FilterKernel::Builtin(_) => String::new(),
+        };
         Ok(Box::new(move |ctx: &JobCtx| {
             let label = kernel.label();
             ctx.progress(0.0, format!("reading {}", ch.name));
@@ -185,6 +192,7 @@ impl AppState {
                         ok: true,
                         summary: summary.clone(),
                         messages: Vec::new(),
+                        source,
                     });
                     Ok(CommandOutcome::text(summary))
                 }) as Apply,
@@ -213,6 +221,7 @@ impl AppState {
                             ok: false,
                             summary,
                             messages,
+                            source,
                         });
                         Err(err)
                     }) as Apply
