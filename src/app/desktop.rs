@@ -279,6 +279,11 @@ impl Core<'_> {
                     ));
                     return;
                 }
+                if self.movie.is_some() {
+                    self.ui_state
+                        .log("busy recording a movie; wait for it or cancel it first");
+                    return;
+                }
                 match work {
                     Ok(w) => {
                         let name = command_name(&cmd);
@@ -388,10 +393,15 @@ impl Core<'_> {
             self.state.scene.camera = super::movie_camera(&m.start, m.axis, m.degrees, m.frames, i);
             let shot = AppCommand::Screenshot { path };
             let r = match self.gfx.as_mut() {
-                Some(g) => self
-                    .state
-                    .apply(&shot, Some(gpu), self.assets, &mut g.volume)
-                    .map(|_| ()),
+                Some(g) => {
+                    if let Some(v) = g.volume.as_mut() {
+                        // Full quality even if the view is being dragged meanwhile.
+                        v.settings.interactive = false;
+                    }
+                    self.state
+                        .apply(&shot, Some(gpu), self.assets, &mut g.volume)
+                        .map(|_| ())
+                }
                 None => Err(anyhow::anyhow!("no GL objects")),
             };
             m.next += 1;

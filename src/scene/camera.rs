@@ -268,4 +268,20 @@ mod tests {
         c.pan(10.0, 0.0, 100);
         assert!(c.obj_trans.iter().any(|t| t.abs() > 0.0));
     }
+
+    #[test]
+    fn roll_turns_about_the_viewing_axis() {
+        let mut c = Camera::fit([64, 48, 32], [1.0; 3]);
+        c.orbit(25.0, -10.0);
+        let start = c.clone();
+        c.roll(90.0);
+        assert!((c.eye() - start.eye()).length() < 1e-9, "the eye stays");
+        let up = c.quat() * DVec3::Y;
+        let right0 = start.quat() * DVec3::X;
+        assert!((up - right0).length() < 1e-9 || (up + right0).length() < 1e-9);
+        c.roll(-90.0);
+        for k in 0..4 {
+            assert!((c.orientation[k] - start.orientation[k]).abs() < 1e-12);
+        }
+    }
 }
