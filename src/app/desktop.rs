@@ -249,7 +249,8 @@ impl Core<'_> {
                         (*width).clamp(1, 16384),
                         (*height).clamp(1, 16384),
                     ));
-                    self.ui_state.log(format!("asked for a {width}×{height} window"));
+                    self.ui_state
+                        .log(format!("asked for a {width}×{height} window"));
                 }
                 return;
             }
