@@ -166,6 +166,28 @@ fn a_kernel_that_does_not_build_reports_its_line_and_changes_nothing() {
     assert!(first.text.contains("undeclared_q"), "{r:?}");
     assert!(r.summary.contains("line 10"), "{}", r.summary);
     assert_eq!(s.scene.channels.len(), 2, "nothing was added");
+    // A device that is not there: reported the same way.
+    s.cl_device = Some("no such device".into());
+    let e = s
+        .apply(
+            &AppCommand::RunKernel {
+                source: INVERT.into(),
+                name: "invert.cl".into(),
+                channel: None,
+            },
+            None,
+            &assets,
+            &mut None,
+        )
+        .unwrap_err();
+    let r = s.kernel_report.clone().unwrap();
+    assert!(!r.ok && r.messages.is_empty());
+    assert!(
+        r.summary.contains("no such device"),
+        "{} / {e:#}",
+        r.summary
+    );
+    assert_eq!(s.scene.channels.len(), 2);
     for (c, src) in s.scene.channels.iter().zip(&sources) {
         assert!(Arc::ptr_eq(&c.source, src));
         assert!(c.settings.visible);

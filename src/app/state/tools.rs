@@ -163,7 +163,10 @@ impl AppState {
             ctx.progress(0.2, "opening the OpenCL device");
             // OpenCL contexts and queues are made on this (the job's) thread.
             let cl = if wants_cl {
-                crate::compute::open(device.as_deref(), &assets)?
+                match crate::compute::open(device.as_deref(), &assets) {
+                    Ok(cl) => cl,
+                    Err(e) => return Ok(failed(label, source, Vec::new(), e.into())),
+                }
             } else {
                 None
             };
@@ -197,7 +200,6 @@ impl AppState {
                     Ok(CommandOutcome::text(summary))
                 }) as Apply,
                 Err(e) => {
-                    // The report reaches the state, the scene stays as it was.
                     let messages = match &e {
                         FilterError::Build { log, file, .. } => build_messages(log, file),
                         _ => Vec::new(),
@@ -215,16 +217,7 @@ impl AppState {
                         ),
                         None => format!("{err:#}"),
                     };
-                    Box::new(move |s: &mut AppState| {
-                        s.kernel_report = Some(KernelReport {
-                            name: label,
-                            ok: false,
-                            summary,
-                            messages,
-                            source,
-                        });
-                        Err(err)
-                    }) as Apply
+                    failed_with(label, source, messages, err, summary)
                 }
             })
         }))
@@ -307,6 +300,31 @@ impl AppState {
             dir.display()
         )))
     }
+}
+
+/// A failed run: the report reaches the state, the scene stays as it was.
+fn failed(label: String, source: String, messages: Vec<BuildMessage>, err: anyhow::Error) -> Apply {
+    let summary = format!("{err:#}");
+    failed_with(label, source, messages, err, summary)
+}
+
+fn failed_with(
+    label: String,
+    source: String,
+    messages: Vec<BuildMessage>,
+    err: anyhow::Error,
+    summary: String,
+) -> Apply {
+    Box::new(move |s: &mut AppState| {
+        s.kernel_report = Some(KernelReport {
+            name: label,
+            ok: false,
+            summary,
+            messages,
+            source,
+        });
+        Err(err)
+    })
 }
 
 /// Adds a filter's result to the scene as FluoRender does: a `_CL` channel next to the source
