@@ -14,10 +14,12 @@
 //! lists every place it was looked for ([`MissingData`]). Malformed INI lines are reported with
 //! their line numbers ([`tree::BadLine`]) and skipped. This module knows nothing of GL or CL.
 
+mod from_scene;
 pub mod model;
 pub mod paths;
 pub mod tree;
 
+pub use from_scene::{save_scene, DataFile, SavedProject};
 pub use model::{
     Layer, Project, ProjectGroup, ProjectSettings, ProjectView, ProjectVolume, ScaleBar,
     ViewOverlays,

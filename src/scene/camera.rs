@@ -180,6 +180,15 @@ impl Camera {
         self.orientation = [n.x, n.y, n.z, n.w];
     }
 
+    /// Rotates the camera about its viewing axis by `deg` degrees (a roll; the data turns
+    /// counter-clockwise on screen for positive angles).
+    pub fn roll(&mut self, deg: f64) {
+        let q = self.quat();
+        let forward = q * DVec3::Z;
+        let n = (DQuat::from_axis_angle(forward, -deg.to_radians()) * q).normalize();
+        self.orientation = [n.x, n.y, n.z, n.w];
+    }
+
     /// Moves the data by `dx`, `dy` pixels of a view `h` pixels high (right/middle drag).
     pub fn pan(&mut self, dx_px: f64, dy_px: f64, h: u32) {
         let q = self.quat();
@@ -258,5 +267,21 @@ mod tests {
         assert!(v.z.abs() < 1e-9 && close(v.x.abs(), 1.0), "{v:?}");
         c.pan(10.0, 0.0, 100);
         assert!(c.obj_trans.iter().any(|t| t.abs() > 0.0));
+    }
+
+    #[test]
+    fn roll_turns_about_the_viewing_axis() {
+        let mut c = Camera::fit([64, 48, 32], [1.0; 3]);
+        c.orbit(25.0, -10.0);
+        let start = c.clone();
+        c.roll(90.0);
+        assert!((c.eye() - start.eye()).length() < 1e-9, "the eye stays");
+        let up = c.quat() * DVec3::Y;
+        let right0 = start.quat() * DVec3::X;
+        assert!((up - right0).length() < 1e-9 || (up + right0).length() < 1e-9);
+        c.roll(-90.0);
+        for k in 0..4 {
+            assert!((c.orientation[k] - start.orientation[k]).abs() < 1e-12);
+        }
     }
 }
