@@ -571,6 +571,12 @@ impl VolumeRenderer {
                         &mut stats,
                     )?;
                     p.cursor += 1;
+                    if budget.is_some() {
+                        // GL runs behind the calls that queue it (llvmpipe's rasteriser threads,
+                        // a GPU's command buffer): wait for the brick, so the budget measures the
+                        // drawing itself and a frame overruns it by at most one brick.
+                        gpu.finish();
+                    }
                 }
                 self.composite_unit(gpu, scene, &unit)?;
                 if p.cursor < p.order.len() {
