@@ -680,3 +680,154 @@ pub fn set_property(
     }
     Ok(())
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::app::AppCommand;
+
+    fn state(n: usize) -> AppState {
+        AppState::new(
+            Scene::demo(&crate::volume::demo::DemoAtlas::with_channels(n)),
+            [32, 32],
+        )
+    }
+
+    fn apply(s: &mut AppState, cmd: AppCommand) -> anyhow::Result<CommandOutcome> {
+        s.apply(&cmd, None, &crate::assets::Assets::embedded(), &mut None)
+    }
+
+    #[test]
+    fn moving_a_channel_reorders_within_and_across_groups() {
+        let mut s = state(4);
+        assert_eq!(s.scene.groups[0].channels, vec![0, 1, 2, 3]);
+        // Dropped on the place of channel 3 (position 3): lands before it.
+        apply(
+            &mut s,
+            AppCommand::MoveChannel {
+                channel: 0,
+                group: 0,
+                position: 3,
+            },
+        )
+        .unwrap();
+        assert_eq!(s.scene.groups[0].channels, vec![1, 2, 0, 3]);
+        apply(
+            &mut s,
+            AppCommand::MoveChannel {
+                channel: 3,
+                group: 0,
+                position: 0,
+            },
+        )
+        .unwrap();
+        assert_eq!(s.scene.groups[0].channels, vec![3, 1, 2, 0]);
+        apply(&mut s, AppCommand::AddGroup).unwrap();
+        apply(
+            &mut s,
+            AppCommand::MoveChannel {
+                channel: 2,
+                group: 1,
+                position: 99,
+            },
+        )
+        .unwrap();
+        assert_eq!(s.scene.groups[0].channels, vec![3, 1, 0]);
+        assert_eq!(s.scene.groups[1].channels, vec![2]);
+        assert!(s.modified);
+        assert!(apply(
+            &mut s,
+            AppCommand::MoveChannel {
+                channel: 9,
+                group: 0,
+                position: 0
+            }
+        )
+        .is_err());
+        assert!(apply(
+            &mut s,
+            AppCommand::MoveChannel {
+                channel: 1,
+                group: 5,
+                position: 0
+            }
+        )
+        .is_err());
+        // Every channel is still in exactly one group.
+        let mut all: Vec<usize> = s
+            .scene
+            .groups
+            .iter()
+            .flat_map(|g| g.channels.clone())
+            .collect();
+        all.sort();
+        assert_eq!(all, vec![0, 1, 2, 3]);
+    }
+
+    #[test]
+    fn a_failed_load_keeps_the_scene() {
+        let mut s = state(3);
+        let before = s.scene.channels.len();
+        let e = apply(
+            &mut s,
+            AppCommand::Load {
+                paths: vec!["/no/such/file.tif".into()],
+            },
+        );
+        assert!(e.is_err());
+        assert_eq!(s.scene.channels.len(), before);
+        assert!(!s.modified);
+    }
+
+    #[test]
+    fn view_and_group_settings_apply() {
+        let mut s = state(2);
+        let t = crate::scene::ToneMap {
+            gamma: [2.0; 3],
+            ..crate::scene::ToneMap::identity()
+        };
+        apply(
+            &mut s,
+            AppCommand::SetGroup {
+                group: 0,
+                mix: Some(crate::scene::MixMode::Depth),
+                tone: Some(t),
+                visible: None,
+                name: None,
+            },
+        )
+        .unwrap();
+        assert_eq!(s.scene.groups[0].mix, crate::scene::MixMode::Depth);
+        assert!(
+            s.scene.channels.iter().all(|c| c.settings.tone == t),
+            "the group's tone is set on its channels"
+        );
+        apply(
+            &mut s,
+            AppCommand::SetView {
+                mix: None,
+                background: Some([2.0, 0.5, -1.0]),
+                tone: None,
+                fog: None,
+                perspective: Some(true),
+                aov: Some(30.0),
+            },
+        )
+        .unwrap();
+        assert_eq!(s.scene.background, [1.0, 0.5, 0.0]);
+        assert!(s.scene.camera.perspective);
+        assert!(apply(
+            &mut s,
+            AppCommand::SetView {
+                mix: None,
+                background: None,
+                tone: None,
+                fog: None,
+                perspective: None,
+                aov: Some(500.0)
+            },
+        )
+        .is_err());
+    }
+}
