@@ -239,3 +239,156 @@ pub fn color_f64(ui: &Ui, label: &str, v: &mut [f64; 3]) -> bool {
 pub fn combo(ui: &Ui, label: &str, index: &mut usize, items: &[&str]) -> bool {
     ui.combo_simple_string(label, index, items)
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    //! The panels driven by synthetic input, without a window or GL: what commands come out.
+    use super::*;
+    use crate::scene::Scene;
+    use imgui::{Key, MouseButton};
+
+    /// imgui has one global context; the tests take turns.
+    static IMGUI: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+    const DISPLAY: [f32; 2] = [1200.0, 800.0];
+
+    struct Harness {
+        ctx: imgui::Context,
+    }
+
+    impl Harness {
+        fn new() -> Self {
+            let mut ctx = imgui::Context::create();
+            ctx.set_ini_filename(None);
+            ctx.fonts().build_rgba32_texture();
+            Self { ctx }
+        }
+
+        fn frame(
+            &mut self,
+            app: &AppState,
+            st: &mut UiState,
+            input: impl FnOnce(&mut imgui::Io),
+        ) -> Vec<AppCommand> {
+            let io = self.ctx.io_mut();
+            io.display_size = DISPLAY;
+            io.update_delta_time(std::time::Duration::from_millis(16));
+            input(io);
+            let ui = self.ctx.new_frame();
+            let layout = Layout::of(DISPLAY, MENU_H);
+            let mut out = Vec::new();
+            render_view::view_ui(ui, &layout, app, st, &mut out, None);
+            panels_ui(ui, &layout, app, st, &mut out);
+            self.ctx.render();
+            out
+        }
+    }
+
+    fn view_centre() -> [f32; 2] {
+        let (p, s) = Layout::of(DISPLAY, MENU_H).view;
+        [p[0] + s[0] / 2.0, p[1] + s[1] / 2.0]
+    }
+
+    #[test]
+    fn panels_emit_the_commands_the_user_asks_for() {
+        let _turn = IMGUI.lock().unwrap_or_else(|e| e.into_inner());
+        let mut h = Harness::new();
+        let app = AppState::new(
+            Scene::demo(&crate::volume::demo::DemoAtlas::with_channels(3)),
+            [512, 512],
+        );
+        let mut st = UiState::default();
+        // Idle frames change nothing.
+        for _ in 0..3 {
+            assert_eq!(h.frame(&app, &mut st, |_| {}), vec![]);
+        }
+        let c = view_centre();
+        // Left drag in the view rotates.
+        h.frame(&app, &mut st, |io| io.add_mouse_pos_event(c));
+        h.frame(&app, &mut st, |io| {
+            io.add_mouse_button_event(MouseButton::Left, true)
+        });
+        let out = h.frame(&app, &mut st, |io| {
+            io.add_mouse_pos_event([c[0] + 10.0, c[1]])
+        });
+        assert!(
+            out.iter()
+                .any(|o| matches!(o, AppCommand::Orbit { dx, .. } if *dx > 0.0)),
+            "{out:?}"
+        );
+        h.frame(&app, &mut st, |io| {
+            io.add_mouse_button_event(MouseButton::Left, false)
+        });
+        // Right drag pans.
+        h.frame(&app, &mut st, |io| {
+            io.add_mouse_button_event(MouseButton::Right, true)
+        });
+        let out = h.frame(&app, &mut st, |io| {
+            io.add_mouse_pos_event([c[0], c[1] + 7.0])
+        });
+        assert!(
+            out.iter()
+                .any(|o| matches!(o, AppCommand::Pan { dy, .. } if (*dy - 7.0).abs() < 1e-3)),
+            "{out:?}"
+        );
+        h.frame(&app, &mut st, |io| {
+            io.add_mouse_button_event(MouseButton::Right, false)
+        });
+        // The wheel zooms.
+        let out = h.frame(&app, &mut st, |io| io.add_mouse_wheel_event([0.0, 1.0]));
+        assert!(
+            out.iter().any(
+                |o| matches!(o, AppCommand::Zoom { factor } if (*factor - render_view::ZOOM_PER_NOTCH).abs() < 1e-9)
+            ),
+            "{out:?}"
+        );
+        // B turns the brush on; a left drag is then a stroke, applied on release.
+        h.frame(&app, &mut st, |io| io.add_key_event(Key::B, true));
+        h.frame(&app, &mut st, |io| io.add_key_event(Key::B, false));
+        assert!(st.brush_active);
+        h.frame(&app, &mut st, |io| {
+            io.add_mouse_button_event(MouseButton::Left, true)
+        });
+        h.frame(&app, &mut st, |io| {
+            io.add_mouse_pos_event([c[0] + 20.0, c[1] + 3.0])
+        });
+        h.frame(&app, &mut st, |io| {
+            io.add_mouse_pos_event([c[0] + 30.0, c[1] + 3.0])
+        });
+        let out = h.frame(&app, &mut st, |io| {
+            io.add_mouse_button_event(MouseButton::Left, false)
+        });
+        let paint = out
+            .iter()
+            .find_map(|o| match o {
+                AppCommand::Paint { points, r1, r2, .. } => Some((points.clone(), *r1, *r2)),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("no paint in {out:?}"));
+        assert!(paint.0.len() >= 2, "{paint:?}");
+        assert_eq!((paint.1, paint.2), (app.brush.r1, app.brush.r2));
+        let (vp, _) = Layout::of(DISPLAY, MENU_H).view;
+        let last = paint.0.last().unwrap();
+        assert!(
+            (last[0] - (c[0] + 30.0 - vp[0]) as f64).abs() < 1e-3,
+            "stroke points are view pixels: {last:?}"
+        );
+        // Shortcuts: 3 picks the unselect brush, Ctrl+Z undoes.
+        let mut out = h.frame(&app, &mut st, |io| io.add_key_event(Key::Alpha3, true));
+        out.extend(h.frame(&app, &mut st, |io| io.add_key_event(Key::Alpha3, false)));
+        assert!(
+            out.iter().any(|o| matches!(
+                o,
+                AppCommand::SetBrush { brush } if brush.mode == crate::segment::SelectMode::Erase
+            )),
+            "{out:?}"
+        );
+        h.frame(&app, &mut st, |io| {
+            io.add_key_event(Key::ModCtrl, true);
+            io.add_key_event(Key::LeftCtrl, true);
+        });
+        let out = h.frame(&app, &mut st, |io| io.add_key_event(Key::Z, true));
+        assert!(out.contains(&AppCommand::Undo), "{out:?}");
+    }
+}
