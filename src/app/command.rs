@@ -247,6 +247,63 @@ pub enum AppCommand {
         #[serde(default)]
         axis: MovieAxis,
     },
+    /// Connected components of the current channel (a job): voxels above `threshold`
+    /// (normalized, 1.0 = the channel's maximum), `connectivity` 6, 18 or 26, sizes in voxels,
+    /// only inside the channel's selection when `selection`. The labels are shown in the view.
+    Components {
+        /// Normalized threshold (default 0: every non-zero voxel).
+        #[serde(default)]
+        threshold: f64,
+        /// Neighbours that touch: 6, 18 or 26 (default 26).
+        #[serde(default = "default_connectivity")]
+        connectivity: u32,
+        /// Drop components with fewer voxels.
+        #[serde(default)]
+        min_size: Option<u64>,
+        /// Drop components with more voxels.
+        #[serde(default)]
+        max_size: Option<u64>,
+        /// Only voxels inside the current selection.
+        #[serde(default)]
+        selection: bool,
+    },
+    /// Take the component labels off the view.
+    ClearComponents,
+    /// Write the component table (`.csv` comma-separated, otherwise tab-separated).
+    ExportComponents {
+        /// File.
+        path: PathBuf,
+    },
+    /// Voxel count, min/max/mean/σ and histogram of the current channel and its selection (a job).
+    ChannelStats,
+    /// Add a point to the ruler being placed, picked along the view ray through pixel (`x`, `y`)
+    /// in the current channel; a line ends after 2 points, a protractor after 3, a locator
+    /// after 1, a polyline with [`AppCommand::FinishRuler`].
+    AddRulerPoint {
+        /// Pixels right.
+        x: f64,
+        /// Pixels down.
+        y: f64,
+        /// Ruler kind (default line).
+        #[serde(default = "default_ruler_kind")]
+        kind: crate::analysis::rulers::RulerKind,
+        /// Which voxel along the ray (default the brightest).
+        #[serde(default)]
+        pick: super::analysis::RayPick,
+    },
+    /// End the ruler being placed (a polyline).
+    FinishRuler,
+    /// Delete ruler `index` (0-based, in the list's order).
+    DeleteRuler {
+        /// Ruler index.
+        index: usize,
+    },
+    /// Write the rulers: `.json` as a rulers file for `fluorender measure`, otherwise a table
+    /// (name, kind, channel, length, unit, angle, points; `.csv` comma-separated).
+    ExportRulers {
+        /// File.
+        path: PathBuf,
+    },
 }
 
 impl AppCommand {
@@ -265,6 +322,12 @@ impl AppCommand {
                 | AppCommand::Quit
                 | AppCommand::SaveProject { .. }
                 | AppCommand::ExportMovie { .. }
+                | AppCommand::ExportComponents { .. }
+                | AppCommand::ChannelStats
+                | AppCommand::AddRulerPoint { .. }
+                | AppCommand::FinishRuler
+                | AppCommand::DeleteRuler { .. }
+                | AppCommand::ExportRulers { .. }
         )
     }
 }
@@ -305,6 +368,12 @@ fn default_iterations() -> u32 {
 }
 fn default_threshold() -> f64 {
     0.3
+}
+fn default_connectivity() -> u32 {
+    26
+}
+fn default_ruler_kind() -> crate::analysis::rulers::RulerKind {
+    crate::analysis::rulers::RulerKind::Line
 }
 
 /// A script: the view size and the actions, in order.

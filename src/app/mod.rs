@@ -3,6 +3,7 @@
 //! the same commands come from `fluorender script FILE`, which is how the app is driven without a
 //! person (and how the UI is tested).
 
+pub mod analysis;
 mod command;
 pub mod desktop;
 pub mod jobs;

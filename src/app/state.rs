@@ -60,6 +60,13 @@ pub struct AppState {
     pub kernel_report: Option<KernelReport>,
     /// The project the scene was opened from or last saved as (a save keeps its unknown keys).
     pub project: Option<OpenedProject>,
+    /// The last components result (the analysis panel's table; its labels are in the view).
+    pub analysis: Option<super::analysis::AnalysisResult>,
+    /// The last channel statistics.
+    pub channel_stats: Option<super::analysis::ChannelStatistics>,
+    /// Rulers placed on the view.
+    pub rulers: super::analysis::RulerState,
+    pub(super) analysis_serial: u64,
     selectors: HashMap<usize, Selector>,
     /// The files channel sources were read from (by source), for project saves.
     data_files: Vec<(Arc<dyn crate::scene::VoxelSource>, crate::project::DataFile)>,
@@ -111,6 +118,10 @@ impl AppState {
             cl_device: None,
             kernel_report: None,
             project: None,
+            analysis: None,
+            channel_stats: None,
+            rulers: Default::default(),
+            analysis_serial: 0,
             selectors: HashMap::new(),
             data_files: Vec::new(),
         }
@@ -124,6 +135,9 @@ impl AppState {
         self.modified = false;
         self.project = None;
         self.data_files.clear();
+        self.analysis = None;
+        self.channel_stats = None;
+        self.rulers.clear();
     }
 
     /// The part of a long command (load, extract) that may run off the UI thread, or `None`
@@ -253,11 +267,17 @@ impl AppState {
                     }) as Apply)
                 })
             }
+            AppCommand::Components { .. } | AppCommand::ChannelStats => {
+                match super::analysis::prepare(self, cmd) {
+                    Ok(w) => w,
+                    Err(e) => return Some(Err(e)),
+                }
+            }
             _ => return self.prepare_tool(cmd),
         }))
     }
 
-    fn channel(&self, c: Option<usize>) -> anyhow::Result<usize> {
+    pub(super) fn channel(&self, c: Option<usize>) -> anyhow::Result<usize> {
         let c = c.unwrap_or(self.selected);
         if c >= self.scene.channels.len() {
             bail!(
@@ -599,6 +619,12 @@ impl AppState {
                 degrees,
                 axis,
             } => self.export_movie(dir, *frames, *degrees, *axis, gpu, assets, renderer)?,
+            AppCommand::ClearComponents
+            | AppCommand::ExportComponents { .. }
+            | AppCommand::AddRulerPoint { .. }
+            | AppCommand::FinishRuler
+            | AppCommand::DeleteRuler { .. }
+            | AppCommand::ExportRulers { .. } => super::analysis::apply(self, cmd)?,
             AppCommand::WindowScreenshot { .. }
             | AppCommand::ShowPanel { .. }
             | AppCommand::ResizeWindow { .. }
@@ -615,7 +641,9 @@ impl AppState {
             | AppCommand::Extract { .. }
             | AppCommand::RunKernel { .. }
             | AppCommand::RunFilter { .. }
-            | AppCommand::SaveProject { .. } => {
+            | AppCommand::SaveProject { .. }
+            | AppCommand::Components { .. }
+            | AppCommand::ChannelStats => {
                 bail!("{cmd:?} runs as a job (AppState::prepare); this is a bug")
             }
         })

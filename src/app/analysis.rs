@@ -1,0 +1,780 @@
+//! Analysis in the application: connected components of the current channel (a job), channel
+//! statistics (a job), and rulers placed on the view by picking voxels along the view ray.
+//!
+//! The numbers come from [`crate::analysis`] (the same functions as `fluorender components` and
+//! `fluorender measure`); this module only gathers the inputs from the scene and keeps the
+//! results in the [`AppState`].
+
+use super::jobs::{Apply, JobCtx, Work};
+use super::{AppCommand, AppState, CommandOutcome};
+use crate::analysis::components::{components, ComponentOptions, Connectivity, Threshold};
+use crate::analysis::rulers::{self, ProfileSample, Ruler, RulerKind, RulerMeasurement, RulerSet};
+use crate::analysis::stats::{self, ComponentStats, StatsOptions};
+use crate::scene::ColorMode;
+use crate::volume::{LabelVolume, Mask, Volume};
+use anyhow::{bail, Context as _};
+use glam::{DMat4, DVec4};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The components of one channel, as the analysis panel shows them.
+#[derive(Clone, Debug)]
+pub struct AnalysisResult {
+    /// The channel analysed.
+    pub channel: usize,
+    /// Its name then.
+    pub channel_name: String,
+    /// One row per component, in label order.
+    pub rows: Vec<ComponentStats>,
+    /// The label volume (also in `scene.labels[channel]` while shown).
+    pub labels: Arc<LabelVolume>,
+    /// Only voxels inside the channel's selection were labelled.
+    pub in_selection: bool,
+    /// Labelling and statistics time, milliseconds.
+    pub ms: f64,
+    /// Bumped for every new result (the panel re-sorts when it changes).
+    pub serial: u64,
+    /// The channel's colour mode before the labels were shown (restored by clearing).
+    pub previous_mode: ColorMode,
+}
+
+/// Intensity statistics of a set of voxels (a whole channel or its selection).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct IntensityStats {
+    /// Voxels counted.
+    pub voxels: u64,
+    /// Minimum, in the channel's units.
+    pub min: f64,
+    /// Maximum, in the channel's units.
+    pub max: f64,
+    /// Mean, in the channel's units.
+    pub mean: f64,
+    /// Population standard deviation, in the channel's units.
+    pub sigma: f64,
+    /// Voxel counts of [`HISTOGRAM_BINS`] equal bins of the normalized intensity 0–1.
+    pub histogram: Vec<u64>,
+}
+
+/// Bins of the channel histogram.
+pub const HISTOGRAM_BINS: usize = 256;
+
+/// Statistics of one channel and of its selection.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ChannelStatistics {
+    /// The channel.
+    pub channel: usize,
+    /// Its name then.
+    pub channel_name: String,
+    /// Every voxel.
+    pub all: IntensityStats,
+    /// The selected voxels, when the channel has a selection.
+    pub selection: Option<IntensityStats>,
+}
+
+/// How a ruler point is picked along the view ray through a pixel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RayPick {
+    /// The brightest voxel along the ray (the nearest of equals); FluoRender's default
+    /// "maximum intensity" point mode.
+    #[default]
+    Brightest,
+    /// The first voxel from the eye above the channel's low threshold (`lo_thresh`, or 0).
+    FirstAbove,
+}
+
+/// A ruler placed on the view, measured on the channel it was picked in.
+#[derive(Clone, Debug)]
+pub struct PlacedRuler {
+    /// The channel its points were picked in.
+    pub channel: usize,
+    /// Name, kind and points (voxel coordinates, centres at integers).
+    pub ruler: Ruler,
+    /// Length (physical), angle, point intensities.
+    pub measurement: RulerMeasurement,
+    /// Intensity profile at 1-voxel steps (empty for a locator).
+    pub profile: Vec<ProfileSample>,
+}
+
+/// A ruler being placed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PendingRuler {
+    /// The channel of its points.
+    pub channel: usize,
+    /// What it will be.
+    pub kind: RulerKind,
+    /// Points so far (voxel coordinates).
+    pub points: Vec<[f64; 3]>,
+}
+
+/// The rulers of the view.
+#[derive(Clone, Debug, Default)]
+pub struct RulerState {
+    /// Finished rulers.
+    pub list: Vec<PlacedRuler>,
+    /// The one being placed.
+    pub pending: Option<PendingRuler>,
+    /// The channel whose voxels the last pick read (index, name, volume).
+    cache: Option<(usize, String, Arc<Volume>)>,
+    made: usize,
+}
+
+impl RulerState {
+    /// Forgets the rulers and the cached voxels (a new scene).
+    pub fn clear(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// Points a ruler of `kind` needs; `None` = any number ≥ 2, ended by [`AppCommand::FinishRuler`].
+pub fn points_needed(kind: RulerKind) -> Option<usize> {
+    match kind {
+        RulerKind::Line => Some(2),
+        RulerKind::Protractor => Some(3),
+        RulerKind::Locator => Some(1),
+        RulerKind::Polyline => None,
+    }
+}
+
+/// The voxel along the view ray through pixel (`x`, `y`) that `pick` chooses, or `None` when the
+/// ray misses the volume or no voxel qualifies (all zero, or none above `threshold`).
+///
+/// `pixel_from_voxel` is [`crate::scene::Camera::pixel_from_voxel`] for `vol` and its channel's
+/// display scaling (voxel `i` spans `[i, i+1]`); the ray runs from the near to the far clip plane
+/// and is sampled every half voxel.
+/// The result is a voxel index; as a ruler point (centres at integers) it is used as is.
+/// `threshold` is normalized and used by [`RayPick::FirstAbove`].
+pub fn pick_along_ray(
+    vol: &Volume,
+    pixel_from_voxel: DMat4,
+    x: f64,
+    y: f64,
+    pick: RayPick,
+    threshold: f64,
+) -> Option<[u32; 3]> {
+    let inv = pixel_from_voxel.inverse();
+    let unproject = |z: f64| {
+        let p = inv * DVec4::new(x, y, z, 1.0);
+        (p.w.abs() > 1e-300).then(|| [p.x / p.w, p.y / p.w, p.z / p.w])
+    };
+    let (a, b) = (unproject(0.0)?, unproject(1.0)?);
+    if a.iter().chain(b.iter()).any(|v| !v.is_finite()) || vol.voxel_count() == 0 {
+        return None;
+    }
+    // Clip the segment a→b to the box [0, dims] (slab method).
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        let hi = vol.dims[k] as f64;
+        if d[k].abs() < 1e-12 {
+            if a[k] < 0.0 || a[k] >= hi {
+                return None;
+            }
+        } else {
+            let (u, v) = ((0.0 - a[k]) / d[k], (hi - a[k]) / d[k]);
+            t0 = t0.max(u.min(v));
+            t1 = t1.min(u.max(v));
+        }
+    }
+    if t0 >= t1 {
+        return None;
+    }
+    let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() * (t1 - t0);
+    let steps = (len * 2.0).ceil().max(1.0) as usize;
+    let mut best: Option<([u32; 3], f64)> = None;
+    let mut last = None;
+    for s in 0..=steps {
+        let t = t0 + (t1 - t0) * (s as f64 + 0.5) / (steps as f64 + 1.0);
+        let v = [0, 1, 2].map(|k| {
+            let c = (a[k] + d[k] * t).floor();
+            c.clamp(0.0, vol.dims[k].saturating_sub(1) as f64) as u32
+        });
+        if last == Some(v) {
+            continue;
+        }
+        last = Some(v);
+        let val = vol.normalized(vol.index(v[0], v[1], v[2]));
+        match pick {
+            RayPick::FirstAbove => {
+                if val > threshold {
+                    return Some(v);
+                }
+            }
+            RayPick::Brightest => {
+                if val > 0.0 && best.is_none_or(|(_, bv)| val > bv) {
+                    best = Some((v, val));
+                }
+            }
+        }
+    }
+    best.map(|(v, _)| v)
+}
+
+/// Statistics of `vol`'s voxels (inside `mask` when given).
+pub fn intensity_stats(vol: &Volume, mask: Option<&Mask>) -> IntensityStats {
+    let mut hist = vec![0u64; HISTOGRAM_BINS];
+    let (mut n, mut sum, mut sum2) = (0u64, 0.0f64, 0.0f64);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..vol.voxel_count() {
+        if let Some(m) = mask {
+            if m.data.get(i).copied().unwrap_or(0) == 0 {
+                continue;
+            }
+        }
+        let v = vol.normalized(i);
+        n += 1;
+        sum += v;
+        sum2 += v * v;
+        lo = lo.min(v);
+        hi = hi.max(v);
+        let bin = ((v.clamp(0.0, 1.0) * HISTOGRAM_BINS as f64) as usize).min(HISTOGRAM_BINS - 1);
+        hist[bin] += 1;
+    }
+    let scale = vol.max_value;
+    let (mean, sigma) = if n > 0 {
+        let m = sum / n as f64;
+        (m, (sum2 / n as f64 - m * m).max(0.0).sqrt())
+    } else {
+        (0.0, 0.0)
+    };
+    IntensityStats {
+        voxels: n,
+        min: if n > 0 { lo * scale } else { 0.0 },
+        max: if n > 0 { hi * scale } else { 0.0 },
+        mean: mean * scale,
+        sigma: sigma * scale,
+        histogram: hist,
+    }
+}
+
+/// Names of the columns the panel shows, in order ([`cell`] gives their values).
+pub const TABLE_COLUMNS: [&str; 13] = [
+    "ID", "Voxels", "SumI", "Mean", "Sigma", "Min", "Max", "PosX", "PosY", "PosZ", "PhysN",
+    "SurfN", "PcaL",
+];
+
+/// The value of column `col` of [`TABLE_COLUMNS`] for `r`.
+pub fn cell(r: &ComponentStats, col: usize) -> f64 {
+    match col {
+        0 => r.id as f64,
+        1 => r.sum_n as f64,
+        2 => r.sum_i,
+        3 => r.mean,
+        4 => r.sigma,
+        5 => r.min,
+        6 => r.max,
+        7 => r.pos[0],
+        8 => r.pos[1],
+        9 => r.pos[2],
+        10 => r.phys_n,
+        11 => r.surf_n as f64,
+        _ => r.pca_l,
+    }
+}
+
+/// Row indices of `rows` sorted by column `col`, descending when asked; ties by ascending id.
+pub fn sorted_order(rows: &[ComponentStats], col: usize, descending: bool) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..rows.len()).collect();
+    order.sort_by(|&a, &b| {
+        let o = cell(&rows[a], col).total_cmp(&cell(&rows[b], col));
+        let o = if descending { o.reverse() } else { o };
+        o.then(rows[a].id.cmp(&rows[b].id))
+    });
+    order
+}
+
+/// The job of [`AppCommand::Components`] and [`AppCommand::ChannelStats`].
+pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
+    let c = s.channel(None)?;
+    let ch = s.scene.channels[c].clone();
+    let mask = s.scene.masks.get(&c).map(|m| m.mask.clone());
+    Ok(match cmd.clone() {
+        AppCommand::Components {
+            threshold,
+            connectivity,
+            min_size,
+            max_size,
+            selection,
+        } => {
+            let connectivity = Connectivity::from_neighbours(connectivity)?;
+            if !threshold.is_finite() {
+                bail!("components: threshold {threshold} is not a number");
+            }
+            let mask = match (selection, mask) {
+                (false, _) => None,
+                (true, Some(m)) if m.selected() > 0 => Some(m),
+                (true, _) => bail!(
+                    "components in the selection: channel {c} has no selection; paint one with the brush first"
+                ),
+            };
+            let opts = ComponentOptions {
+                threshold: Threshold::Normalized(threshold),
+                connectivity,
+                min_size,
+                max_size,
+            };
+            Box::new(move |ctx: &JobCtx| {
+                ctx.progress(0.0, format!("reading {}", ch.name));
+                let vol = crate::segment::selector::volume_of(&ch);
+                ctx.check()?;
+                ctx.progress(0.3, "labelling");
+                let t = Instant::now();
+                let l = components(
+                    &vol,
+                    mask.as_deref(),
+                    &opts,
+                    crate::compute::Backend::Rust,
+                    None,
+                )?;
+                ctx.check()?;
+                ctx.progress(0.7, format!("measuring {} components", l.count()));
+                let rows = stats::analyze(&vol, &l.labels, l.count(), &StatsOptions::default())?;
+                ctx.check()?;
+                let ms = t.elapsed().as_secs_f64() * 1e3;
+                let labels = Arc::new(l.labels);
+                Ok(Box::new(move |s: &mut AppState| {
+                    if s.scene.channels.get(c).map(|x| &x.name) != Some(&ch.name) {
+                        bail!("the scene changed while labelling; nothing was shown");
+                    }
+                    let previous_mode = match &s.analysis {
+                        Some(a) if a.channel == c => a.previous_mode,
+                        _ => s.scene.channels[c].settings.main_mode,
+                    };
+                    clear_components(s);
+                    s.scene.labels.insert(c, labels.clone());
+                    s.scene.channels[c].settings.main_mode = ColorMode::Component;
+                    let serial = s.analysis_serial + 1;
+                    s.analysis_serial = serial;
+                    let n = rows.len();
+                    s.analysis = Some(AnalysisResult {
+                        channel: c,
+                        channel_name: ch.name.clone(),
+                        rows,
+                        labels,
+                        in_selection: selection,
+                        ms,
+                        serial,
+                        previous_mode,
+                    });
+                    Ok(CommandOutcome::text(format!(
+                        "components of channel {c} ({}): {n} components in {ms:.0} ms",
+                        ch.name
+                    )))
+                }) as Apply)
+            })
+        }
+        AppCommand::ChannelStats => Box::new(move |ctx: &JobCtx| {
+            ctx.progress(0.0, format!("reading {}", ch.name));
+            let vol = crate::segment::selector::volume_of(&ch);
+            ctx.check()?;
+            ctx.progress(0.5, "counting");
+            let all = intensity_stats(&vol, None);
+            ctx.check()?;
+            let selection = mask
+                .filter(|m| m.selected() > 0 && m.dims == vol.dims)
+                .map(|m| intensity_stats(&vol, Some(&m)));
+            Ok(Box::new(move |s: &mut AppState| {
+                let text = format!(
+                    "channel {c} ({}): {} voxels, mean {:.4}, σ {:.4}{}",
+                    ch.name,
+                    all.voxels,
+                    all.mean,
+                    all.sigma,
+                    selection
+                        .as_ref()
+                        .map(|x| format!("; selection {} voxels, mean {:.4}", x.voxels, x.mean))
+                        .unwrap_or_default()
+                );
+                s.channel_stats = Some(ChannelStatistics {
+                    channel: c,
+                    channel_name: ch.name.clone(),
+                    all,
+                    selection,
+                });
+                Ok(CommandOutcome::text(text))
+            }) as Apply)
+        }),
+        _ => bail!("{cmd:?} is not an analysis job; this is a bug"),
+    })
+}
+
+/// Takes the component labels off the view and restores the channel's colour mode.
+fn clear_components(s: &mut AppState) -> bool {
+    let Some(a) = s.analysis.take() else {
+        return false;
+    };
+    s.scene.labels.remove(&a.channel);
+    if let Some(ch) = s.scene.channels.get_mut(a.channel) {
+        if ch.settings.main_mode == ColorMode::Component {
+            ch.settings.main_mode = a.previous_mode;
+        }
+    }
+    true
+}
+
+/// The voxels of channel `c`, read once per channel and kept for the next pick.
+fn channel_volume(s: &mut AppState, c: usize) -> Arc<Volume> {
+    let ch = &s.scene.channels[c];
+    if let Some((cc, name, v)) = &s.rulers.cache {
+        if *cc == c && *name == ch.name {
+            return v.clone();
+        }
+    }
+    let v = Arc::new(crate::segment::selector::volume_of(ch));
+    s.rulers.cache = Some((c, ch.name.clone(), v.clone()));
+    v
+}
+
+fn finish_ruler(s: &mut AppState) -> anyhow::Result<CommandOutcome> {
+    let p = s
+        .rulers
+        .pending
+        .take()
+        .context("no ruler is being placed")?;
+    if p.points.len() < points_needed(p.kind).unwrap_or(2) {
+        bail!(
+            "a {:?} ruler needs {} points; it has {} (dropped)",
+            p.kind,
+            points_needed(p.kind).unwrap_or(2),
+            p.points.len()
+        );
+    }
+    if p.channel >= s.scene.channels.len() {
+        bail!("the ruler's channel {} is gone", p.channel);
+    }
+    let vol = channel_volume(s, p.channel);
+    s.rulers.made += 1;
+    let ruler = Ruler {
+        name: format!("ruler{}", s.rulers.made),
+        kind: p.kind,
+        points: p.points,
+    };
+    let measurement = rulers::measure(&vol, &ruler, ruler.points.clone());
+    let profile = if ruler.points.len() >= 2 {
+        rulers::profile(&vol, &ruler.points)
+    } else {
+        Vec::new()
+    };
+    let text = format!(
+        "{} ({:?}): length {:.4}{}",
+        ruler.name,
+        ruler.kind,
+        measurement.length,
+        measurement
+            .angle_deg
+            .map(|a| format!(", angle {a:.2}°"))
+            .unwrap_or_default()
+    );
+    s.rulers.list.push(PlacedRuler {
+        channel: p.channel,
+        ruler,
+        measurement,
+        profile,
+    });
+    Ok(CommandOutcome::text(text))
+}
+
+/// The rulers as text: tab-separated, or comma-separated for `.csv`.
+pub fn rulers_table(list: &[PlacedRuler], delimiter: char) -> String {
+    let d = delimiter.to_string();
+    let mut out = [
+        "name",
+        "kind",
+        "channel",
+        "length",
+        "unit",
+        "angle_deg",
+        "points",
+    ]
+    .join(&d);
+    out.push('\n');
+    for r in list {
+        let m = &r.measurement;
+        let pts: Vec<String> = m
+            .points_voxel
+            .iter()
+            .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
+            .collect();
+        let cells = [
+            r.ruler.name.clone(),
+            format!("{:?}", r.ruler.kind).to_lowercase(),
+            r.channel.to_string(),
+            m.length.to_string(),
+            m.unit.clone(),
+            m.angle_deg.map(|v| v.to_string()).unwrap_or_default(),
+            pts.join("; "),
+        ];
+        out.push_str(&cells.join(&d));
+        out.push('\n');
+    }
+    out
+}
+
+/// Applies the analysis commands that run at once.
+pub(super) fn apply(s: &mut AppState, cmd: &AppCommand) -> anyhow::Result<CommandOutcome> {
+    Ok(match cmd {
+        AppCommand::ClearComponents => {
+            if clear_components(s) {
+                CommandOutcome::text("component labels cleared")
+            } else {
+                CommandOutcome::text("no components to clear")
+            }
+        }
+        AppCommand::ExportComponents { path } => {
+            let a = s
+                .analysis
+                .as_ref()
+                .context("no components to export: run components first")?;
+            stats::write_table(path, &a.rows)?;
+            CommandOutcome::text(format!(
+                "wrote {} components of channel {} to {}",
+                a.rows.len(),
+                a.channel,
+                path.display()
+            ))
+        }
+        AppCommand::AddRulerPoint { x, y, kind, pick } => {
+            let c = s.channel(None)?;
+            if let Some(p) = &s.rulers.pending {
+                if p.kind != *kind || p.channel != c {
+                    // Another tool or channel: the unfinished ruler goes.
+                    s.rulers.pending = None;
+                }
+            }
+            let vol = channel_volume(s, c);
+            let ch = &s.scene.channels[c];
+            let [w, h] = s.size;
+            let m = s.scene.camera.pixel_from_voxel(
+                vol.dims,
+                ch.source.spacing(),
+                ch.settings.scaling,
+                w,
+                h,
+            );
+            let threshold = ch.settings.lo_thresh.max(0.0);
+            let Some(v) = pick_along_ray(&vol, m, *x, *y, *pick, threshold) else {
+                bail!(
+                    "no voxel of channel {c} along the view ray at pixel ({x:.0}, {y:.0}){}",
+                    if *pick == RayPick::FirstAbove {
+                        format!(" above {threshold}")
+                    } else {
+                        String::new()
+                    }
+                );
+            };
+            let point = v.map(f64::from);
+            let p = s.rulers.pending.get_or_insert(PendingRuler {
+                channel: c,
+                kind: *kind,
+                points: Vec::new(),
+            });
+            p.points.push(point);
+            let n = p.points.len();
+            if points_needed(*kind) == Some(n) {
+                finish_ruler(s)?
+            } else {
+                CommandOutcome::text(format!(
+                    "ruler point {n} at voxel ({}, {}, {})",
+                    v[0], v[1], v[2]
+                ))
+            }
+        }
+        AppCommand::FinishRuler => finish_ruler(s)?,
+        AppCommand::DeleteRuler { index } => {
+            if *index >= s.rulers.list.len() {
+                bail!(
+                    "there is no ruler {index} (there are {})",
+                    s.rulers.list.len()
+                );
+            }
+            let r = s.rulers.list.remove(*index);
+            CommandOutcome::text(format!("deleted {}", r.ruler.name))
+        }
+        AppCommand::ExportRulers { path } => {
+            let ext = path
+                .extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase())
+                .unwrap_or_default();
+            let text = if ext == "json" {
+                // The rulers file `fluorender measure --rulers` reads.
+                let set = RulerSet {
+                    units: rulers::PointUnits::Voxel,
+                    rulers: s.rulers.list.iter().map(|r| r.ruler.clone()).collect(),
+                };
+                serde_json::to_string_pretty(&set)?
+            } else {
+                rulers_table(&s.rulers.list, if ext == "csv" { ',' } else { '\t' })
+            };
+            std::fs::write(path, text)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            CommandOutcome::text(format!(
+                "wrote {} rulers to {}",
+                s.rulers.list.len(),
+                path.display()
+            ))
+        }
+        _ => bail!("{cmd:?} is not an analysis command; this is a bug"),
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::scene::Camera;
+    use crate::volume::Voxels;
+
+    fn vol(dims: [u32; 3], f: impl Fn(u32, u32, u32) -> u8) -> Volume {
+        let mut v = Vec::new();
+        for z in 0..dims[2] {
+            for y in 0..dims[1] {
+                for x in 0..dims[0] {
+                    v.push(f(x, y, z));
+                }
+            }
+        }
+        Volume {
+            name: "t".into(),
+            dims,
+            spacing: [1.0; 3],
+            unit: String::new(),
+            voxels: Voxels::U8(v),
+            max_value: 255.0,
+        }
+    }
+
+    fn pixel_of(m: DMat4, v: [u32; 3]) -> (f64, f64) {
+        let p = m * DVec4::new(v[0] as f64 + 0.5, v[1] as f64 + 0.5, v[2] as f64 + 0.5, 1.0);
+        (p.x / p.w, p.y / p.w)
+    }
+
+    #[test]
+    fn picks_the_brightest_voxel_and_the_first_above_a_threshold() {
+        // Along the ray through voxel (8, 9, z): dim at z = 3, bright at z = 11.
+        let v = vol([20, 20, 16], |x, y, z| match (x, y, z) {
+            (8, 9, 3) => 60,
+            (8, 9, 11) => 200,
+            _ => 0,
+        });
+        for persp in [false, true] {
+            let mut cam = Camera::fit(v.dims, v.spacing);
+            cam.perspective = persp;
+            // Seen from +z (the default) the ray through the voxel's pixel runs along z.
+            let m = cam.pixel_from_voxel(v.dims, v.spacing, [1.0; 3], 200, 200);
+            let (x, y) = pixel_of(m, [8, 9, 11]);
+            let (x3, y3) = pixel_of(m, [8, 9, 3]);
+            assert_eq!(
+                pick_along_ray(&v, m, x, y, RayPick::Brightest, 0.0),
+                Some([8, 9, 11]),
+                "perspective {persp}"
+            );
+            if !persp {
+                // Both voxels lie on one ray: the first above 0.1 is the one nearer the eye
+                // (smaller depth).
+                assert!((x - x3).abs() < 1e-6 && (y - y3).abs() < 1e-6);
+                let depth = |v: [u32; 3]| {
+                    let p = m * DVec4::new(
+                        v[0] as f64 + 0.5,
+                        v[1] as f64 + 0.5,
+                        v[2] as f64 + 0.5,
+                        1.0,
+                    );
+                    p.z / p.w
+                };
+                let near = if depth([8, 9, 3]) < depth([8, 9, 11]) {
+                    3
+                } else {
+                    11
+                };
+                assert_eq!(
+                    pick_along_ray(&v, m, x3, y3, RayPick::FirstAbove, 0.1),
+                    Some([8, 9, near])
+                );
+            }
+            // Above the dim voxel only the bright one qualifies.
+            assert_eq!(
+                pick_along_ray(&v, m, x, y, RayPick::FirstAbove, 0.5),
+                Some([8, 9, 11])
+            );
+            // A pixel whose ray meets only zeros, and one off the volume.
+            let (ex, ey) = pixel_of(m, [2, 2, 8]);
+            assert_eq!(pick_along_ray(&v, m, ex, ey, RayPick::Brightest, 0.0), None);
+            assert_eq!(
+                pick_along_ray(&v, m, -500.0, 5.0, RayPick::Brightest, 0.0),
+                None
+            );
+        }
+    }
+
+    #[test]
+    fn picks_through_an_oblique_view() {
+        let v = vol([24, 24, 24], |x, y, z| {
+            u8::from((x, y, z) == (5, 17, 12)) * 250
+        });
+        let mut cam = Camera::fit(v.dims, v.spacing);
+        cam.orbit(35.0, -20.0);
+        let m = cam.pixel_from_voxel(v.dims, v.spacing, [1.0; 3], 300, 240);
+        let (x, y) = pixel_of(m, [5, 17, 12]);
+        assert_eq!(
+            pick_along_ray(&v, m, x, y, RayPick::Brightest, 0.0),
+            Some([5, 17, 12])
+        );
+        // Two pixels away the ray misses the only bright voxel.
+        assert_eq!(
+            pick_along_ray(&v, m, x + 6.0, y, RayPick::Brightest, 0.0),
+            None
+        );
+    }
+
+    #[test]
+    fn the_table_sorts_by_any_column() {
+        let row = |id: u32, n: u64, mean: f64| ComponentStats {
+            id,
+            pos: [0.0; 3],
+            sum_n: n,
+            sum_i: 0.0,
+            phys_n: 0.0,
+            phys_i: 0.0,
+            surf_n: 0,
+            surf_i: 0.0,
+            mean,
+            sigma: 0.0,
+            min: 0.0,
+            max: 0.0,
+            dist: 0.0,
+            pca_l: 0.0,
+            bbox_min: [0; 3],
+            bbox_max: [0; 3],
+        };
+        let rows = vec![
+            row(1, 5, 9.0),
+            row(2, 50, 1.0),
+            row(3, 5, 4.0),
+            row(4, 7, 2.5),
+        ];
+        assert_eq!(sorted_order(&rows, 1, true), vec![1, 3, 0, 2]);
+        assert_eq!(sorted_order(&rows, 1, false), vec![0, 2, 3, 1]);
+        assert_eq!(sorted_order(&rows, 3, false), vec![1, 3, 2, 0]);
+        assert_eq!(sorted_order(&rows, 0, true), vec![3, 2, 1, 0]);
+        assert_eq!(TABLE_COLUMNS[1], "Voxels");
+    }
+
+    #[test]
+    fn intensity_statistics_inside_and_outside_a_mask() {
+        let v = vol([4, 1, 1], |x, _, _| [0, 51, 102, 255][x as usize]);
+        let s = intensity_stats(&v, None);
+        assert_eq!(s.voxels, 4);
+        assert!((s.mean - 102.0).abs() < 1e-9);
+        assert!((s.max - 255.0).abs() < 1e-9 && s.min == 0.0);
+        assert_eq!(s.histogram.iter().sum::<u64>(), 4);
+        assert_eq!(s.histogram[HISTOGRAM_BINS - 1], 1);
+        let m = Mask {
+            dims: [4, 1, 1],
+            data: vec![0, 255, 255, 0],
+        };
+        let s = intensity_stats(&v, Some(&m));
+        assert_eq!(s.voxels, 2);
+        assert!((s.mean - 76.5).abs() < 1e-9);
+        assert!((s.sigma - 25.5).abs() < 1e-9);
+    }
+}
