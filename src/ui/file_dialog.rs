@@ -23,6 +23,10 @@ pub enum Purpose {
     SaveKernel,
     /// Where to save the scene as a project.
     SaveProject,
+    /// Where to write the component table.
+    ExportComponents,
+    /// Where to write the rulers.
+    ExportRulers,
 }
 
 impl Purpose {
@@ -36,6 +40,8 @@ impl Purpose {
             Purpose::OpenKernel => "Open kernel",
             Purpose::SaveKernel => "Save kernel",
             Purpose::SaveProject => "Save project",
+            Purpose::ExportComponents => "Export the component table",
+            Purpose::ExportRulers => "Export the rulers",
         }
     }
 
@@ -48,6 +54,8 @@ impl Purpose {
             Purpose::Screenshot | Purpose::WindowScreenshot => &["png"],
             Purpose::OpenKernel | Purpose::SaveKernel => &["cl"],
             Purpose::SaveProject => &["vrp"],
+            Purpose::ExportComponents => &["csv", "tsv", "txt"],
+            Purpose::ExportRulers => &["tsv", "csv", "txt", "json"],
         }
     }
 }

@@ -117,6 +117,8 @@ pub fn file_chosen(
             };
             st.log(line);
         }
+        Purpose::ExportComponents => out.push(AppCommand::ExportComponents { path: first }),
+        Purpose::ExportRulers => out.push(AppCommand::ExportRulers { path: first }),
     }
 }
 

@@ -6,6 +6,7 @@
 //! (`app::desktop`) applies the commands, so a panel's effect is exactly what a script line
 //! would do.
 
+pub mod analysis;
 pub mod brush;
 pub mod file_dialog;
 pub mod kernel;
@@ -58,6 +59,8 @@ pub struct UiState {
     pub kernel: kernel::KernelEditor,
     /// The movie export dialog, when open.
     pub movie_dialog: Option<movie::MovieDialog>,
+    /// The analysis and rulers panels (the ruler tool's state included).
+    pub analysis: analysis::AnalysisUi,
 }
 
 /// What a panel asks of the desktop loop rather than of the state.
@@ -174,6 +177,12 @@ pub fn panels_ui(
             }
             if let Some(_t) = tab("Kernel") {
                 kernel::kernel_ui(ui, app, st, out);
+            }
+            if let Some(_t) = tab("Analysis") {
+                analysis::analysis_ui(ui, app, st, out);
+            }
+            if let Some(_t) = tab("Rulers") {
+                analysis::rulers_ui(ui, app, st, out);
             }
         }
     });

@@ -72,6 +72,8 @@ pub fn view_ui(
                     if far_enough {
                         st.stroke.push([local[0], local[1], 1.0]);
                     }
+                } else if st.analysis.ruler_active {
+                    // A click places a ruler point (below); dragging does nothing.
                 } else if delta != [0.0, 0.0] {
                     st.interacting = true;
                     out.push(AppCommand::Orbit {
@@ -102,6 +104,14 @@ pub fn view_ui(
                     params: Some(b.params),
                 });
             }
+            if st.analysis.ruler_active
+                && !st.brush_active
+                && hovered
+                && ui.is_mouse_clicked(MouseButton::Left)
+            {
+                out.push(super::analysis::ruler_click(st, local[0], local[1]));
+            }
+            super::analysis::overlay(&draw, origin, area, app, st);
             if hovered && io.mouse_wheel != 0.0 {
                 st.interacting = true;
                 out.push(AppCommand::Zoom {
@@ -181,6 +191,16 @@ fn shortcuts(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCommand
     if ui.is_key_pressed(Key::Escape) {
         st.brush_active = false;
         st.stroke.clear();
+        st.analysis.ruler_active = false;
+    }
+    if ui.is_key_pressed(Key::R) {
+        st.analysis.ruler_active = !st.analysis.ruler_active;
+        if st.analysis.ruler_active {
+            st.brush_active = false;
+        }
+    }
+    if ui.is_key_pressed(Key::Enter) && app.rulers.pending.is_some() {
+        out.push(AppCommand::FinishRuler);
     }
     let keys = [
         Key::Alpha1,
