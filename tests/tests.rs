@@ -13,6 +13,8 @@ mod support;
 mod analysis;
 #[path = "it/analysis_cli.rs"]
 mod analysis_cli;
+#[path = "it/app_analysis.rs"]
+mod app_analysis;
 #[path = "it/bench.rs"]
 mod bench;
 #[path = "it/bridge.rs"]

@@ -30,6 +30,8 @@ pub struct AnalysisResult {
     pub labels: Arc<LabelVolume>,
     /// Only voxels inside the channel's selection were labelled.
     pub in_selection: bool,
+    /// Time to read the channel's voxels, milliseconds.
+    pub read_ms: f64,
     /// Labelling and statistics time, milliseconds.
     pub ms: f64,
     /// Bumped for every new result (the panel re-sorts when it changes).
@@ -315,7 +317,9 @@ pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
             };
             Box::new(move |ctx: &JobCtx| {
                 ctx.progress(0.0, format!("reading {}", ch.name));
+                let t = Instant::now();
                 let vol = crate::segment::selector::volume_of(&ch);
+                let read_ms = t.elapsed().as_secs_f64() * 1e3;
                 ctx.check()?;
                 ctx.progress(0.3, "labelling");
                 let t = Instant::now();
@@ -352,12 +356,13 @@ pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
                         rows,
                         labels,
                         in_selection: selection,
+                        read_ms,
                         ms,
                         serial,
                         previous_mode,
                     });
                     Ok(CommandOutcome::text(format!(
-                        "components of channel {c} ({}): {n} components in {ms:.0} ms",
+                        "components of channel {c} ({}): {n} components; read {read_ms:.0} ms, labelled and measured in {ms:.0} ms",
                         ch.name
                     )))
                 }) as Apply)
@@ -501,7 +506,9 @@ pub fn rulers_table(list: &[PlacedRuler], delimiter: char) -> String {
             r.channel.to_string(),
             m.length.to_string(),
             m.unit.clone(),
-            m.angle_deg.map(|v| v.to_string()).unwrap_or_default(),
+            m.angle_deg
+                .map(|v| (v + 0.0).to_string())
+                .unwrap_or_default(),
             pts.join("; "),
         ];
         out.push_str(&cells.join(&d));

@@ -33,6 +33,8 @@ pub struct AnalysisUi {
     pub selected_row: Option<usize>,
     /// The ruler whose profile is shown (drawn highlighted).
     pub selected_ruler: Option<usize>,
+    /// Rulers in the list when last drawn (a new one becomes the selected one).
+    seen_rulers: usize,
 }
 
 impl Default for AnalysisUi {
@@ -54,6 +56,7 @@ impl Default for AnalysisUi {
             sort: (0, false),
             selected_row: None,
             selected_ruler: None,
+            seen_rulers: 0,
         }
     }
 }
@@ -129,8 +132,8 @@ pub fn analysis_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppC
                 "components.csv",
             ));
         }
-        ui.text(format!(
-            "{} components of channel {} ({}){}, {:.0} ms",
+        ui.text_wrapped(format!(
+            "{} components of channel {} ({}){}; read {:.0} ms, labelled {:.0} ms",
             r.rows.len(),
             r.channel,
             r.channel_name,
@@ -139,6 +142,7 @@ pub fn analysis_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppC
             } else {
                 ""
             },
+            r.read_ms,
             r.ms
         ));
         component_table(ui, r, &mut st.analysis);
@@ -285,6 +289,10 @@ pub fn rulers_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCom
     }
     ui.separator();
     let list = &app.rulers.list;
+    if list.len() > a.seen_rulers {
+        a.selected_ruler = Some(list.len() - 1);
+    }
+    a.seen_rulers = list.len();
     if a.selected_ruler.is_some_and(|i| i >= list.len()) {
         a.selected_ruler = None;
     }
@@ -399,8 +407,17 @@ pub fn overlay(draw: &DrawListMut, origin: [f32; 2], area: [f32; 2], app: &AppSt
         for s in &screen {
             draw.add_circle(*s, 3.5, col).filled(true).build();
         }
-        if let (Some(t), Some(last)) = (label, screen.last()) {
-            draw.add_text([last[0] + 6.0, last[1] - 6.0], col, t);
+        // The label at the middle of the middle segment (the ends are often shared).
+        let at = match screen.len() {
+            0 => None,
+            1 => Some(screen[0]),
+            n => {
+                let (p, q) = (screen[n / 2 - 1], screen[n / 2]);
+                Some([(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0])
+            }
+        };
+        if let (Some(t), Some(at)) = (label, at) {
+            draw.add_text([at[0] + 6.0, at[1] - 6.0], col, t);
         }
     };
     for (i, r) in app.rulers.list.iter().enumerate() {
