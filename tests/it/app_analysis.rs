@@ -1,7 +1,7 @@
 //! The analysis and rulers actions of the app (`components`, `add-ruler-point`, …) driven by
 //! `fluorender script`, checked against the `components` and `measure` commands.
 
-use crate::support::{run, scratch, text};
+use crate::support::{read_png, run, scratch, skip_or_fail, text};
 use fluorender::io;
 use fluorender::scene::Camera;
 use fluorender::volume::{Volume, Voxels};
@@ -113,6 +113,42 @@ fn components_from_a_script_match_the_components_command() {
         assert!(said.contains(&format!(": {rows} components")), "{said}");
         assert_eq!(log[3]["description"], "component labels cleared");
     }
+}
+
+#[test]
+fn the_labels_show_in_the_view_until_cleared() {
+    let d = scratch("app_analysis_view");
+    let input = d.join("blobs.tif");
+    io::write_volume(&input, &blobs()).unwrap();
+    let [before, shown, cleared] =
+        ["before", "shown", "cleared"].map(|n| d.join(format!("{n}.png")));
+    let file = d.join("script.json");
+    let body = json!({ "size": [96, 96], "actions": [
+        { "action": "load", "paths": [input] },
+        { "action": "set-property", "property": "sample_rate", "value": 1.0 },
+        { "action": "screenshot", "path": before },
+        { "action": "components", "threshold": 0.2, "connectivity": 26 },
+        { "action": "screenshot", "path": shown },
+        { "action": "clear-components" },
+        { "action": "screenshot", "path": cleared } ] });
+    std::fs::write(&file, serde_json::to_string(&body).unwrap()).unwrap();
+    let o = run(&["script", s(&file)], &[]);
+    if !o.status.success() {
+        skip_or_fail(&format!("script with screenshots failed: {}", text(&o)));
+        return;
+    }
+    let (b, l, c) = (
+        read_png(&before).2,
+        read_png(&shown).2,
+        read_png(&cleared).2,
+    );
+    let changed = b
+        .chunks_exact(4)
+        .zip(l.chunks_exact(4))
+        .filter(|(x, y)| x != y)
+        .count();
+    assert!(changed > 50, "the label colours changed {changed} pixels");
+    assert_eq!(c, b, "clearing brings back the channel's own colours");
 }
 
 #[test]
