@@ -350,3 +350,49 @@ fn a_click_beside_the_volume_is_an_error_and_finish_needs_points() {
         assert!(text(&o).contains(want), "want {want:?}: {}", text(&o));
     }
 }
+
+#[test]
+fn the_desktop_runs_components_as_a_job_and_exports_the_same_table() {
+    let Some(x) = crate::window::Xvfb::start() else {
+        return;
+    };
+    let d = scratch("app_analysis_desktop");
+    let input = d.join("blobs.tif");
+    io::write_volume(&input, &blobs()).unwrap();
+    let (ui_csv, cli_csv, shot) = (d.join("ui.csv"), d.join("cli.csv"), d.join("window.png"));
+    let file = d.join("script.json");
+    let body = json!({ "size": [96, 96], "actions": [
+        { "action": "load", "paths": [input] },
+        { "action": "show-panel", "panel": "analysis" },
+        { "action": "components", "threshold": 0.2, "connectivity": 18 },
+        { "action": "export-components", "path": ui_csv },
+        { "action": "channel-stats" },
+        { "action": "window-screenshot", "path": shot } ] });
+    std::fs::write(&file, serde_json::to_string(&body).unwrap()).unwrap();
+    let env = [("DISPLAY", x.display.as_str())];
+    let o = run(&["--script", s(&file)], &env);
+    if !o.status.success() {
+        skip_or_fail(&format!("the desktop script failed: {}", text(&o)));
+        return;
+    }
+    let o = run(
+        &[
+            "components",
+            s(&input),
+            "--normalized",
+            "--threshold",
+            "0.2",
+            "--connectivity",
+            "18",
+            "--csv",
+            s(&cli_csv),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let ui = std::fs::read_to_string(&ui_csv).unwrap();
+    assert!(ui.lines().count() > 5, "{ui}");
+    assert_eq!(ui, std::fs::read_to_string(&cli_csv).unwrap());
+    let (w, h, _) = read_png(&shot);
+    assert!(w > 96 && h > 96, "window screenshot {w}×{h}");
+}
