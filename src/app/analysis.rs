@@ -30,6 +30,8 @@ pub struct AnalysisResult {
     pub labels: Arc<LabelVolume>,
     /// Only voxels inside the channel's selection were labelled.
     pub in_selection: bool,
+    /// The parameters: normalized threshold, connectivity, min and max size.
+    pub params: (f64, u32, Option<u64>, Option<u64>),
     /// Time to read the channel's voxels, milliseconds.
     pub read_ms: f64,
     /// Labelling and statistics time, milliseconds.
@@ -356,6 +358,7 @@ pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
                         rows,
                         labels,
                         in_selection: selection,
+                        params: (threshold, connectivity.neighbours(), min_size, max_size),
                         read_ms,
                         ms,
                         serial,
@@ -380,7 +383,7 @@ pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
                 .map(|m| intensity_stats(&vol, Some(&m)));
             Ok(Box::new(move |s: &mut AppState| {
                 let text = format!(
-                    "channel {c} ({}): {} voxels, mean {:.4}, σ {:.4}{}",
+                    "channel {c} ({}): {} voxels, mean {:.4}, sigma {:.4}{}",
                     ch.name,
                     all.voxels,
                     all.mean,

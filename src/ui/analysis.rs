@@ -132,8 +132,17 @@ pub fn analysis_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppC
                 "components.csv",
             ));
         }
+        let (t, n, lo, hi) = r.params;
+        let sizes = match (lo, hi) {
+            (None, None) => String::new(),
+            (lo, hi) => format!(
+                ", sizes {}..{}",
+                lo.map(|v| v.to_string()).unwrap_or_default(),
+                hi.map(|v| v.to_string()).unwrap_or_default()
+            ),
+        };
         ui.text_wrapped(format!(
-            "{} components of channel {} ({}){}; read {:.0} ms, labelled {:.0} ms",
+            "{} components of channel {} ({}), threshold {t:.3}, {n}-connected{sizes}{}; read {:.0} ms, labelled {:.0} ms",
             r.rows.len(),
             r.channel,
             r.channel_name,
@@ -166,7 +175,7 @@ pub fn analysis_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppC
 
 fn stats_block(ui: &Ui, id: &str, s: &an::IntensityStats, log: bool) {
     ui.text(format!(
-        "voxels {}  min {:.4}  max {:.4}\nmean {:.4}  σ {:.4}",
+        "voxels {}  min {:.4}  max {:.4}\nmean {:.4}  sigma {:.4}",
         s.voxels, s.min, s.max, s.mean, s.sigma
     ));
     let values: Vec<f32> = s
@@ -178,9 +187,9 @@ fn stats_block(ui: &Ui, id: &str, s: &an::IntensityStats, log: bool) {
         .graph_size([ui.content_region_avail()[0], 80.0])
         .scale_min(0.0)
         .overlay_text(if log {
-            "ln(1 + voxels) per bin, 0 → 1"
+            "ln(1 + voxels) per bin, intensity 0 to 1"
         } else {
-            "voxels per bin, 0 → 1"
+            "voxels per bin, intensity 0 to 1"
         })
         .build();
 }
