@@ -23,6 +23,31 @@ fn script(dir: &Path, size: [u32; 2], actions: Value) -> Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
+/// Asserts two component tables (CSV text) have the same header, rows, ids, counts and boxes,
+/// and the same floats to 1e-4: `stats::analyze` sums in a parallel fold whose order varies
+/// from run to run, so a `Sigma` of a constant component reads 0 in one run and 0.000005 in
+/// another (`sqrt(Σv²/n − mean²)` of rounding noise), for the command as for the app.
+fn same_table(a: &str, b: &str, what: &str) {
+    let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
+    assert_eq!(la.len(), lb.len(), "{what}: row counts differ");
+    assert_eq!(la[0], lb[0], "{what}: headers differ");
+    for (ra, rb) in la.iter().zip(&lb).skip(1) {
+        let (ca, cb): (Vec<&str>, Vec<&str>) = (ra.split(',').collect(), rb.split(',').collect());
+        assert_eq!(ca.len(), cb.len(), "{what}: {ra} vs {rb}");
+        for (x, y) in ca.iter().zip(&cb) {
+            if x.contains('.') || y.contains('.') {
+                let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+                assert!(
+                    (x - y).abs() <= 1e-4 * x.abs().max(1.0),
+                    "{what}: {ra} vs {rb}"
+                );
+            } else {
+                assert_eq!(x, y, "{what}: {ra} vs {rb}");
+            }
+        }
+    }
+}
+
 /// Blobs of different brightness and size plus sparse noise in a 48×40×24 u8 volume.
 fn blobs() -> Volume {
     let [nx, ny, nz] = [48usize, 40, 24];
@@ -105,10 +130,7 @@ fn components_from_a_script_match_the_components_command() {
         let cli = std::fs::read_to_string(&cli_csv).unwrap();
         let rows = ui.lines().count() - 1;
         assert!(rows >= 5, "{conn}: only {rows} components:\n{ui}");
-        assert_eq!(
-            ui, cli,
-            "{conn}-connected: the app's table differs from the command's"
-        );
+        same_table(&ui, &cli, &format!("{conn}-connected"));
         let said = log[1]["description"].as_str().unwrap();
         assert!(said.contains(&format!(": {rows} components")), "{said}");
         assert_eq!(log[3]["description"], "component labels cleared");
@@ -201,7 +223,11 @@ fn components_in_the_selection_match_the_command_with_that_mask() {
     assert!(o.status.success(), "{}", text(&o));
     let ui = std::fs::read_to_string(&ui_csv).unwrap();
     let all = std::fs::read_to_string(&all_csv).unwrap();
-    assert_eq!(ui, std::fs::read_to_string(&cli_csv).unwrap());
+    same_table(
+        &ui,
+        &std::fs::read_to_string(&cli_csv).unwrap(),
+        "components",
+    );
     let (n_sel, n_all) = (ui.lines().count() - 1, all.lines().count() - 1);
     assert!(
         0 < n_sel && n_sel < n_all,
@@ -392,7 +418,11 @@ fn the_desktop_runs_components_as_a_job_and_exports_the_same_table() {
     assert!(o.status.success(), "{}", text(&o));
     let ui = std::fs::read_to_string(&ui_csv).unwrap();
     assert!(ui.lines().count() > 5, "{ui}");
-    assert_eq!(ui, std::fs::read_to_string(&cli_csv).unwrap());
+    same_table(
+        &ui,
+        &std::fs::read_to_string(&cli_csv).unwrap(),
+        "components",
+    );
     let (w, h, _) = read_png(&shot);
     assert!(w > 96 && h > 96, "window screenshot {w}×{h}");
 }
