@@ -354,7 +354,7 @@ pub fn rulers_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCom
                 (f64::NEG_INFINITY, 0.0),
                 |b, x| if x.0 > b.0 { x } else { b },
             );
-            ui.text(format!(
+            ui.text_wrapped(format!(
                 "Profile of {}: {} samples over {:.3}, peak {peak:.3} at {at:.3}",
                 r.ruler.name,
                 values.len(),
