@@ -153,7 +153,9 @@ pub fn panels_ui(
     fixed("Tools", layout.right).build(|| {
         // Widgets take 60 % of the column, labels the rest.
         let _w = ui.push_item_width(RIGHT_W * 0.6);
-        if let Some(_bar) = ui.tab_bar("tools") {
+        if let Some(_bar) =
+            ui.tab_bar_with_flags("tools", imgui::TabBarFlags::FITTING_POLICY_SCROLL)
+        {
             let want = st.show_panel.take();
             let tab = |name: &str| {
                 let flags = if want.as_deref() == Some(&name.to_ascii_lowercase()) {
