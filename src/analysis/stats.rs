@@ -64,17 +64,26 @@ pub struct ComponentStats {
     pub bbox_max: [u32; 3],
 }
 
+/// Per-label sums. Integer samples and voxel positions are summed as integers, so the table
+/// is exact and the same whatever order the threads add them in (a float sum is not: a
+/// constant component could show σ = 0 in one run and 5e-6 in the next). Float samples are
+/// summed in f64 and may differ in the last bits between runs.
 #[derive(Clone)]
 struct Acc {
     n: u64,
-    sum: f64,
-    sum2: f64,
+    /// Integer samples: Σ raw, Σ raw².
+    isum: u128,
+    isum2: u128,
+    /// Float samples: Σ v, Σ v² (normalized).
+    fsum: f64,
+    fsum2: f64,
     min: f64,
     max: f64,
-    s: [f64; 3],
-    ss: [f64; 6],
+    s: [u64; 3],
+    ss: [u128; 6],
     surf_n: u64,
-    surf_i: f64,
+    surf_isum: u128,
+    surf_fsum: f64,
     lo: [u32; 3],
     hi: [u32; 3],
 }
@@ -83,14 +92,17 @@ impl Default for Acc {
     fn default() -> Self {
         Self {
             n: 0,
-            sum: 0.0,
-            sum2: 0.0,
+            isum: 0,
+            isum2: 0,
+            fsum: 0.0,
+            fsum2: 0.0,
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
-            s: [0.0; 3],
-            ss: [0.0; 6],
+            s: [0; 3],
+            ss: [0; 6],
             surf_n: 0,
-            surf_i: 0.0,
+            surf_isum: 0,
+            surf_fsum: 0.0,
             lo: [u32::MAX; 3],
             hi: [0; 3],
         }
@@ -100,8 +112,10 @@ impl Default for Acc {
 impl Acc {
     fn merge(&mut self, o: &Acc) {
         self.n += o.n;
-        self.sum += o.sum;
-        self.sum2 += o.sum2;
+        self.isum += o.isum;
+        self.isum2 += o.isum2;
+        self.fsum += o.fsum;
+        self.fsum2 += o.fsum2;
         self.min = self.min.min(o.min);
         self.max = self.max.max(o.max);
         for a in 0..3 {
@@ -113,7 +127,26 @@ impl Acc {
             self.ss[a] += o.ss[a];
         }
         self.surf_n += o.surf_n;
-        self.surf_i += o.surf_i;
+        self.surf_isum += o.surf_isum;
+        self.surf_fsum += o.surf_fsum;
+    }
+}
+
+/// The raw integer sample at `i` (`None` for float volumes).
+fn raw_integer(vol: &Volume, i: usize) -> Option<u64> {
+    match &vol.voxels {
+        crate::volume::Voxels::U8(v) => Some(v[i] as u64),
+        crate::volume::Voxels::U16(v) => Some(v[i] as u64),
+        crate::volume::Voxels::F32(_) => None,
+    }
+}
+
+/// Normalized intensity per raw integer unit (`normalized = raw · k`).
+fn per_raw_unit(vol: &Volume) -> f64 {
+    match vol.voxels.sample_type() {
+        crate::volume::SampleType::U8 => 1.0 / 255.0,
+        crate::volume::SampleType::U16 => 1.0 / vol.max_value.max(1.0),
+        crate::volume::SampleType::F32 => 1.0,
     }
 }
 
@@ -177,22 +210,32 @@ pub fn analyze(
                             continue;
                         }
                         let v = vol.normalized(i);
+                        let raw = raw_integer(vol, i);
                         let a = &mut acc[l as usize];
                         a.n += 1;
-                        a.sum += v;
-                        a.sum2 += v * v;
+                        match raw {
+                            Some(r) => {
+                                a.isum += r as u128;
+                                a.isum2 += (r as u128) * (r as u128);
+                            }
+                            None => {
+                                a.fsum += v;
+                                a.fsum2 += v * v;
+                            }
+                        }
                         a.min = a.min.min(v);
                         a.max = a.max.max(v);
-                        let p = [x as f64, y as f64, z as f64];
+                        let p = [x as u64, y as u64, z as u64];
                         for (s, v) in a.s.iter_mut().zip(p) {
                             *s += v;
                         }
-                        a.ss[0] += p[0] * p[0];
-                        a.ss[1] += p[1] * p[1];
-                        a.ss[2] += p[2] * p[2];
-                        a.ss[3] += p[0] * p[1];
-                        a.ss[4] += p[0] * p[2];
-                        a.ss[5] += p[1] * p[2];
+                        let q = p.map(u128::from);
+                        a.ss[0] += q[0] * q[0];
+                        a.ss[1] += q[1] * q[1];
+                        a.ss[2] += q[2] * q[2];
+                        a.ss[3] += q[0] * q[1];
+                        a.ss[4] += q[0] * q[2];
+                        a.ss[5] += q[1] * q[2];
                         let c = [x as u32, y as u32, z as u32];
                         for (k, &ck) in c.iter().enumerate() {
                             a.lo[k] = a.lo[k].min(ck);
@@ -209,7 +252,10 @@ pub fn analyze(
                             || lab[i + plane] != l;
                         if surface {
                             a.surf_n += 1;
-                            a.surf_i += v;
+                            match raw {
+                                Some(r) => a.surf_isum += r as u128,
+                                None => a.surf_fsum += v,
+                            }
                         }
                     }
                 }
@@ -228,6 +274,8 @@ pub fn analyze(
     let s = vol.spacing;
     let voxel_volume = s[0] * s[1] * s[2];
     let maxv = vol.max_value;
+    let k = per_raw_unit(vol);
+    let integer = vol.voxels.sample_type() != crate::volume::SampleType::F32;
     let rows = acc
         .iter()
         .enumerate()
@@ -235,13 +283,28 @@ pub fn analyze(
         .filter(|(_, a)| a.n > 0)
         .map(|(id, a)| {
             let n = a.n as f64;
-            let mean_v = [a.s[0] / n, a.s[1] / n, a.s[2] / n];
+            let mean_v = [a.s[0] as f64 / n, a.s[1] as f64 / n, a.s[2] as f64 / n];
             let pos = [mean_v[0] * s[0], mean_v[1] * s[1], mean_v[2] * s[2]];
-            let mean = a.sum / n;
-            let var = (a.sum2 / n - mean * mean).max(0.0);
-            // Covariance of physical positions.
-            let cov =
-                |k: usize, p: usize, q: usize| (a.ss[k] / n - mean_v[p] * mean_v[q]) * s[p] * s[q];
+            let (sum, surf_sum, var) = if integer {
+                // n·Σr² − (Σr)² is exact in integers and never negative.
+                let nn = a.n as u128;
+                let spread = (nn * a.isum2).saturating_sub(a.isum * a.isum) as f64;
+                (
+                    a.isum as f64 * k,
+                    a.surf_isum as f64 * k,
+                    spread / (n * n) * k * k,
+                )
+            } else {
+                let mean = a.fsum / n;
+                (a.fsum, a.surf_fsum, (a.fsum2 / n - mean * mean).max(0.0))
+            };
+            let mean = sum / n;
+            // Covariance of physical positions, from exact integer sums.
+            let cov = |i: usize, p: usize, q: usize| {
+                let nn = a.n as i128;
+                let cross = nn * a.ss[i] as i128 - a.s[p] as i128 * a.s[q] as i128;
+                cross as f64 / (n * n) * s[p] * s[q]
+            };
             let c = [
                 cov(0, 0, 0),
                 cov(1, 1, 1),
@@ -258,11 +321,11 @@ pub fn analyze(
                 id: id as u32,
                 pos,
                 sum_n: a.n,
-                sum_i: a.sum,
+                sum_i: sum,
                 phys_n: n * voxel_volume,
-                phys_i: a.sum * voxel_volume,
+                phys_i: sum * voxel_volume,
                 surf_n: a.surf_n,
-                surf_i: a.surf_i,
+                surf_i: surf_sum,
                 mean: mean * maxv,
                 sigma: var.sqrt() * maxv,
                 min: a.min * maxv,
@@ -352,5 +415,67 @@ mod tests {
         assert_eq!(num(1.0), "1");
         assert_eq!(num(0.25), "0.25");
         assert_eq!(num(-0.0000001), "0");
+    }
+
+    #[test]
+    fn the_table_is_exact_and_the_same_on_any_number_of_threads() {
+        use crate::volume::{LabelVolume, Voxels};
+        let dims = [40u32, 30, 20];
+        let n = 40 * 30 * 20;
+        // Label 1: a constant slab of 77 (σ must be exactly 0); label 2: a ramp.
+        let mut raw = vec![0u16; n];
+        let mut lab = vec![0u32; n];
+        for z in 0..20usize {
+            for y in 0..30usize {
+                for x in 0..40usize {
+                    let i = (z * 30 + y) * 40 + x;
+                    if x < 20 {
+                        raw[i] = 77;
+                        lab[i] = 1;
+                    } else if y > 5 {
+                        raw[i] = (x * 97 + y * 13 + z * 1001) as u16;
+                        lab[i] = 2;
+                    }
+                }
+            }
+        }
+        let vol = Volume::new("v", dims, Voxels::U16(raw.clone())).unwrap();
+        let labels = LabelVolume {
+            dims,
+            spacing: [1.0; 3],
+            labels: lab,
+        };
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| analyze(&vol, &labels, 2, &StatsOptions::default()).unwrap())
+        };
+        let one = run(1);
+        for t in [2, 3, 7] {
+            assert_eq!(
+                table_text(&run(t), '\t'),
+                table_text(&one, '\t'),
+                "{t} threads"
+            );
+        }
+        assert_eq!(one[0].sigma, 0.0);
+        assert_eq!(one[0].mean, 77.0);
+        // Label 2 against a plain two-pass computation.
+        let vals: Vec<f64> = raw
+            .iter()
+            .zip(&labels.labels)
+            .filter(|(_, &l)| l == 2)
+            .map(|(&r, _)| r as f64)
+            .collect();
+        let m = vals.iter().sum::<f64>() / vals.len() as f64;
+        let sd = (vals.iter().map(|v| (v - m).powi(2)).sum::<f64>() / vals.len() as f64).sqrt();
+        assert!((one[1].mean - m).abs() < 1e-9 * m, "{} vs {m}", one[1].mean);
+        assert!(
+            (one[1].sigma - sd).abs() < 1e-9 * sd,
+            "{} vs {sd}",
+            one[1].sigma
+        );
     }
 }
