@@ -117,6 +117,11 @@ fn desktop(cli: &Cli, assets: &Assets) -> anyhow::Result<()> {
     if !(d.up_time_ms.is_finite() && d.up_time_ms > 0.0) {
         return Err(UsageError(format!("--up-time {} must be positive", d.up_time_ms)).into());
     }
+    if std::env::var_os("DISPLAY").is_none() {
+        anyhow::bail!(
+            "the desktop window needs a display (DISPLAY is unset): run it under X (or Xvfb), or use a headless subcommand, e.g. `fluorender render --demo -o demo.png` (see --help)"
+        );
+    }
     crate::app::desktop::run(
         crate::app::desktop::DesktopOptions {
             files: d.files.clone(),
