@@ -132,6 +132,8 @@ struct Core<'a> {
     error: Option<anyhow::Error>,
     shot: Option<(PathBuf, u8)>,
     movie: Option<MovieRecorder>,
+    /// Bricks, drawing ms and UI frames of the volume frame in progress (or last completed).
+    frame_sum: (usize, f64, usize),
     gfx: Option<Gfx>,
 }
 
@@ -177,6 +179,7 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         error: None,
         shot: None,
         movie: None,
+        frame_sum: (0, 0.0, 0),
         gfx: None,
         opts,
     };
@@ -486,19 +489,26 @@ impl Core<'_> {
         r.settings.interactive = interacting;
         if !self.frame_done {
             let budget = Duration::from_secs_f64(self.state.settings.up_time_ms.max(1.0) / 1e3);
+            if !r.in_progress() {
+                self.frame_sum = (0, 0.0, 0);
+            }
             let st = r.render_progressive(gpu, &self.state.scene, Some(budget))?;
+            self.frame_sum.0 += st.bricks_drawn;
+            self.frame_sum.1 += st.ms;
+            self.frame_sum.2 += 1;
             self.frame_done = st.done;
             if st.bricks_drawn > 0 {
                 self.times.render.push((st.ms, st.bricks_drawn));
             }
             self.ui_state.frame_fraction = if st.done { 1.0 } else { 0.5 };
+            let (bricks, ms, calls) = self.frame_sum;
             self.ui_state.frame_text = format!(
-                "{} bricks in {:.0} ms{}, {} units, {} uploads",
+                "{}{bricks} bricks of {} units in {calls} frame(s), {:.1} s; last frame {} bricks in {:.0} ms",
+                if interacting { "interactive: " } else if st.done { "complete: " } else { "drawing: " },
+                st.units,
+                ms / 1e3,
                 st.bricks_drawn,
                 st.ms,
-                if interacting { " (interactive)" } else { "" },
-                st.units,
-                st.pool.uploads
             );
         }
         g.display.bind();
