@@ -76,8 +76,10 @@ impl Drop for Gfx {
 #[derive(Default)]
 struct FrameTimes {
     ms: Vec<f64>,
-    /// Time of the volume drawing in frames that drew bricks, and how many.
-    render: Vec<(f64, usize)>,
+    /// Time of the volume drawing in frames that drew bricks, how many, the longest one.
+    render: Vec<(f64, usize, f64)>,
+    /// The frame budget, ms.
+    budget_ms: f64,
 }
 
 impl FrameTimes {
@@ -94,6 +96,15 @@ impl FrameTimes {
         let drawing: Vec<f64> = self.render.iter().map(|r| r.0).collect();
         let max_render = drawing.iter().copied().fold(0.0, f64::max);
         let bricks: usize = self.render.iter().map(|r| r.1).sum();
+        // What a drawing frame took beyond its budget and its longest brick: the fixed cost of
+        // a frame (compositing the partial image), which the "budget plus one brick" bound
+        // does not cover.
+        let beyond = self
+            .render
+            .iter()
+            .map(|r| (r.0 - self.budget_ms - r.2).max(0.0))
+            .fold(0.0, f64::max);
+        let longest_brick = self.render.iter().map(|r| r.2).fold(0.0, f64::max);
         serde_json::json!({
             "frames": v.len(),
             "median_ms": at(0.5),
@@ -102,6 +113,9 @@ impl FrameTimes {
             "drawing_frames": drawing.len(),
             "max_drawing_ms": max_render,
             "bricks": bricks,
+            "budget_ms": self.budget_ms,
+            "longest_brick_ms": longest_brick,
+            "max_beyond_budget_and_brick_ms": beyond,
             "mean_ms_per_brick": if bricks > 0 { drawing.iter().sum::<f64>() / bricks as f64 } else { 0.0 },
         })
     }
@@ -175,7 +189,10 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         frame_done: true,
         was_interacting: false,
         last: Instant::now(),
-        times: FrameTimes::default(),
+        times: FrameTimes {
+            budget_ms: opts.up_time_ms,
+            ..FrameTimes::default()
+        },
         error: None,
         shot: None,
         movie: None,
@@ -498,7 +515,9 @@ impl Core<'_> {
             self.frame_sum.2 += 1;
             self.frame_done = st.done;
             if st.bricks_drawn > 0 {
-                self.times.render.push((st.ms, st.bricks_drawn));
+                self.times
+                    .render
+                    .push((st.ms, st.bricks_drawn, st.max_brick_ms));
             }
             self.ui_state.frame_fraction = if st.done { 1.0 } else { 0.5 };
             let (bricks, ms, calls) = self.frame_sum;

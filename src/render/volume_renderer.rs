@@ -275,6 +275,9 @@ pub struct FrameStats {
     pub units: usize,
     /// Milliseconds spent in this call (GL finished).
     pub ms: f64,
+    /// The longest single brick of this call, ms (upload and drawing; measured only under a
+    /// time budget, where each brick is waited for).
+    pub max_brick_ms: f64,
     /// Texture pool counters (cumulative).
     pub pool: PoolStats,
 }
@@ -509,6 +512,9 @@ impl VolumeRenderer {
                 output_partial: false,
             });
         }
+        // The passes after the last brick (compositing the partial channel and the base
+        // buffer) come on top of the budget: keeping them inside it was tried and made
+        // frames end after fewer bricks, so a full frame took 1.8× as long (24 demo channels).
         let over_budget = |drawn: usize| budget.is_some_and(|b| drawn > 0 && start.elapsed() >= b);
         // Work on the frame state outside `self`, so drawing can borrow the renderer freely.
         let mut p = self
@@ -562,6 +568,7 @@ impl VolumeRenderer {
                 }
                 // Draw bricks of the current unit until done or out of time.
                 while p.cursor < p.order.len() && !over_budget(stats.bricks_drawn) {
+                    let brick_start = Instant::now();
                     self.draw_unit_brick(
                         gpu,
                         scene,
@@ -576,6 +583,9 @@ impl VolumeRenderer {
                         // a GPU's command buffer): wait for the brick, so the budget measures the
                         // drawing itself and a frame overruns it by at most one brick.
                         gpu.finish();
+                        stats.max_brick_ms = stats
+                            .max_brick_ms
+                            .max(brick_start.elapsed().as_secs_f64() * 1e3);
                     }
                 }
                 self.composite_unit(gpu, scene, &unit)?;
@@ -606,6 +616,7 @@ impl VolumeRenderer {
         self.compose_base(gpu, scene);
         gpu.finish();
         stats.ms = start.elapsed().as_secs_f64() * 1e3;
+
         stats.pool = self.pool.stats;
         crate::gl_check!(gpu.gl())?;
         Ok(stats)
