@@ -692,6 +692,13 @@ pub fn set_property(
             s.main_mode = crate::scene::ColorMode::Colormap;
             s.colormap = id;
         }
+        "colormap_proj" => {
+            let id = num(property, v)? as u32;
+            if id > 11 {
+                bail!("colormap_proj: {id} is outside 0..=11 (§2.6: 1 intensity … 10 change since t-1, 11 speed)");
+            }
+            s.colormap_proj = id;
+        }
         "color" => {
             let c: Vec<f64> = v
                 .as_array()
@@ -703,7 +710,7 @@ pub fn set_property(
             s.color = [c[0], c[1], c[2]];
         }
         other => bail!(
-            "unknown property {other:?}: gamma, alpha, luminance, lo_thresh, hi_thresh, sample_rate, mode, colormap, shading, shadow, invert, color"
+            "unknown property {other:?}: gamma, alpha, luminance, lo_thresh, hi_thresh, sample_rate, mode, colormap, colormap_proj, shading, shadow, invert, color"
         ),
     }
     Ok(())

@@ -19,7 +19,7 @@ pub const COLORMAPS: [&str; 9] = [
 ];
 
 /// Colormap value sources by id (`ColormapProj`, §2.6); 0 is "disabled".
-pub const PROJECTIONS: [&str; 10] = [
+pub const PROJECTIONS: [&str; 12] = [
     "disabled",
     "intensity",
     "Z",
@@ -30,6 +30,8 @@ pub const PROJECTIONS: [&str; 10] = [
     "linear",
     "gradient magnitude",
     "normal",
+    "intensity change since t-1",
+    "speed (normal flow)",
 ];
 
 const COLOR_MODES: [&str; 4] = ["disabled", "single colour", "colormap", "component"];
