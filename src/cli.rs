@@ -689,18 +689,7 @@ pub fn parse_list(s: &str) -> Result<IndexList, String> {
     Ok(IndexList(out.into_iter().collect()))
 }
 
-/// FluoRender 2.34 colormap names → ids (§2.6).
-pub const COLORMAPS: [&str; 9] = [
-    "rainbow",
-    "primary-secondary",
-    "hot",
-    "cool",
-    "diverging",
-    "monochrome",
-    "high-key",
-    "low-key",
-    "transparency",
-];
+pub use crate::scene::settings::COLORMAPS;
 
 /// Parses a colormap name (or its id).
 pub fn parse_colormap(s: &str) -> Result<u32, String> {

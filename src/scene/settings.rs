@@ -1,6 +1,19 @@
 //! Per-channel render settings with FluoRender 2.34's defaults (`volume_default`,
 //! `outadj_default` in `Settings/fluorender.xml`, reference §2.5, §9.2).
 
+/// FluoRender 2.34 colormap names → ids (§2.6).
+pub const COLORMAPS: [&str; 9] = [
+    "rainbow",
+    "primary-secondary",
+    "hot",
+    "cool",
+    "diverging",
+    "monochrome",
+    "high-key",
+    "low-key",
+    "transparency",
+];
+
 /// How a channel's slices are blended (FluoRender `RenderMode`).
 #[derive(
     Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, clap::ValueEnum,

@@ -5,18 +5,7 @@ use crate::app::{AppCommand, AppState};
 use crate::scene::{ChannelSettings, ColorMode, MixMode, RenderMode};
 use imgui::{TreeNodeFlags, Ui};
 
-/// Colormap names by HEAD id (§2.6).
-pub const COLORMAPS: [&str; 9] = [
-    "rainbow",
-    "hot",
-    "cool",
-    "diverging",
-    "monochrome",
-    "high-key",
-    "low-key",
-    "increased transparency",
-    "rainbow 2",
-];
+use crate::scene::settings::COLORMAPS;
 
 /// Colormap value sources by id (`ColormapProj`, §2.6); 0 is "disabled".
 pub const PROJECTIONS: [&str; 12] = [
