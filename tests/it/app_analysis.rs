@@ -23,28 +23,14 @@ fn script(dir: &Path, size: [u32; 2], actions: Value) -> Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-/// Asserts two component tables (CSV text) have the same header, rows, ids, counts and boxes,
-/// and the same floats to 1e-4: `stats::analyze` sums in a parallel fold whose order varies
-/// from run to run, so a `Sigma` of a constant component reads 0 in one run and 0.000005 in
-/// another (`sqrt(Σv²/n − mean²)` of rounding noise), for the command as for the app.
+/// Asserts two component tables (CSV text) are the same, character for character:
+/// `stats::analyze` sums integer samples as integers, so its table does not depend on the
+/// order its threads add them in.
 fn same_table(a: &str, b: &str, what: &str) {
     let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
     assert_eq!(la.len(), lb.len(), "{what}: row counts differ");
-    assert_eq!(la[0], lb[0], "{what}: headers differ");
-    for (ra, rb) in la.iter().zip(&lb).skip(1) {
-        let (ca, cb): (Vec<&str>, Vec<&str>) = (ra.split(',').collect(), rb.split(',').collect());
-        assert_eq!(ca.len(), cb.len(), "{what}: {ra} vs {rb}");
-        for (x, y) in ca.iter().zip(&cb) {
-            if x.contains('.') || y.contains('.') {
-                let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
-                assert!(
-                    (x - y).abs() <= 1e-4 * x.abs().max(1.0),
-                    "{what}: {ra} vs {rb}"
-                );
-            } else {
-                assert_eq!(x, y, "{what}: {ra} vs {rb}");
-            }
-        }
+    for (ra, rb) in la.iter().zip(&lb) {
+        assert_eq!(ra, rb, "{what}");
     }
 }
 
