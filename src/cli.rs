@@ -14,7 +14,8 @@ use std::path::PathBuf;
     name = "fluorender",
     version,
     propagate_version = true,
-    subcommand_negates_reqs = true
+    subcommand_negates_reqs = true,
+    override_usage = "fluorender [OPTIONS] [FILES]...      (the desktop window)\n       fluorender [OPTIONS] <COMMAND> ...  (headless)"
 )]
 pub struct Cli {
     /// The desktop window's options (when no subcommand is given).
