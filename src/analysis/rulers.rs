@@ -348,11 +348,7 @@ pub fn write_profile_svg(
     unit: &str,
     profiles: &[(String, Vec<ProfileSample>)],
 ) -> Result<(), AnalysisError> {
-    use plotters::prelude::*;
-    let chart_err = |e: String| AnalysisError::Chart {
-        path: path.to_path_buf(),
-        message: e,
-    };
+    use crate::chart::{Axis, Figure, Layer, Mark, Panel, Scale};
     let max_d = profiles
         .iter()
         .flat_map(|(_, s)| s.iter().map(|p| p.dist))
@@ -363,45 +359,33 @@ pub fn write_profile_svg(
         .flat_map(|(_, s)| s.iter().map(|p| p.intensity))
         .fold(0.0f64, f64::max)
         .max(1e-9);
-    let root = SVGBackend::new(path, (800, 480)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| chart_err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..max_d * 1.02, 0.0..max_i * 1.05)
-        .map_err(|e| chart_err(e.to_string()))?;
     let x_desc = if unit.is_empty() {
         "distance".to_string()
     } else {
         format!("distance ({unit})")
     };
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc("intensity")
-        .draw()
-        .map_err(|e| chart_err(e.to_string()))?;
-    for (k, (name, samples)) in profiles.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
-        chart
-            .draw_series(LineSeries::new(
-                samples.iter().map(|p| (p.dist, p.intensity)),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| chart_err(e.to_string()))?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-    }
-    if !profiles.is_empty() {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| chart_err(e.to_string()))?;
-    }
-    root.present().map_err(|e| chart_err(e.to_string()))?;
-    Ok(())
+    let layers = profiles
+        .iter()
+        .enumerate()
+        .map(|(k, (name, samples))| {
+            Layer::new(
+                name.clone(),
+                samples.iter().map(|p| (p.dist, p.intensity)).collect(),
+                Mark::Line(2),
+                crate::chart::palette99(k),
+            )
+        })
+        .collect();
+    let panel = Panel::new(
+        title,
+        Axis::new(x_desc, Scale::Linear).range(0.0, max_d * 1.02),
+        Axis::new("intensity", Scale::Linear).range(0.0, max_i * 1.05),
+        layers,
+    );
+    crate::chart::write_svg(path, &Figure::single((800, 480), panel)).map_err(|message| {
+        AnalysisError::Chart {
+            path: path.to_path_buf(),
+            message,
+        }
+    })
 }

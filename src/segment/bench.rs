@@ -352,10 +352,8 @@ pub fn speed_benchmark(
 }
 
 fn chart_svg(path: &Path, sweep: &[Value], thresholds: &[f64]) -> Result<(), String> {
-    use plotters::prelude::*;
-    let root = SVGBackend::new(path, (1100, 450)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let (left, right) = root.split_horizontally(550);
+    use crate::chart::{Axis, Figure, Layer, Mark, Panel, Scale};
+    use crate::chart::{RGBColor, BLACK, BLUE, CYAN, GREEN, MAGENTA, RED};
     let colors = [
         RED,
         BLUE,
@@ -366,65 +364,62 @@ fn chart_svg(path: &Path, sweep: &[Value], thresholds: &[f64]) -> Result<(), Str
         RGBColor(230, 130, 0),
     ];
     let get = |v: &Value, k: &str| v[k].as_f64().unwrap_or(0.0);
-    {
-        let mut c = ChartBuilder::on(&left)
-            .caption("two spheres: Dice vs iterations", ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(45)
-            .build_cartesian_2d(0f64..40f64, 0f64..1f64)
-            .map_err(|e| e.to_string())?;
-        c.configure_mesh()
-            .x_desc("iterations")
-            .y_desc("Dice")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        for (k, &t) in thresholds.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = sweep
+    let panel = |caption: &str, x: Axis, layers| Panel {
+        caption_size: 18,
+        margin: 10,
+        label_areas: (35, 45),
+        ..Panel::new(
+            caption,
+            x,
+            Axis::new("Dice", Scale::Linear).range(0.0, 1.0),
+            layers,
+        )
+    };
+    let by_threshold = thresholds
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let pts = sweep
                 .iter()
                 .filter(|v| v["scene"] == "two_spheres" && get(v, "threshold") == t)
                 .map(|v| (get(v, "iterations"), get(v, "dice")))
                 .collect();
-            let col = colors[k % colors.len()];
-            c.draw_series(LineSeries::new(pts, col))
-                .map_err(|e| e.to_string())?
-                .label(format!("threshold {t}"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], col));
-        }
-        c.configure_series_labels()
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
-    }
-    {
-        let max_ms = sweep.iter().map(|v| get(v, "ms")).fold(1.0f64, f64::max);
-        let mut c = ChartBuilder::on(&right)
-            .caption("Dice vs ms per stroke (both scenes)", ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(45)
-            .build_cartesian_2d(0f64..max_ms * 1.05, 0f64..1f64)
-            .map_err(|e| e.to_string())?;
-        c.configure_mesh()
-            .x_desc("ms per stroke (rust)")
-            .y_desc("Dice")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        for (name, col) in [("two_spheres", RED), ("tube", BLUE)] {
-            let pts: Vec<(f64, f64)> = sweep
+            Layer::new(
+                format!("threshold {t}"),
+                pts,
+                Mark::Line(1),
+                colors[k % colors.len()],
+            )
+        })
+        .collect();
+    let max_ms = sweep.iter().map(|v| get(v, "ms")).fold(1.0f64, f64::max);
+    let by_scene = [("two_spheres", RED), ("tube", BLUE)]
+        .into_iter()
+        .map(|(name, col)| {
+            let pts = sweep
                 .iter()
                 .filter(|v| v["scene"] == name)
                 .map(|v| (get(v, "ms"), get(v, "dice")))
                 .collect();
-            c.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, col.filled())))
-                .map_err(|e| e.to_string())?
-                .label(name)
-                .legend(move |(x, y)| Circle::new((x + 7, y), 3, col.filled()));
-        }
-        c.configure_series_labels()
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
-    }
-    root.present().map_err(|e| e.to_string())
+            Layer::new(name, pts, Mark::Points(3), col)
+        })
+        .collect();
+    let figure = Figure {
+        size: (1100, 450),
+        title: None,
+        grid: (1, 2),
+        panels: vec![
+            panel(
+                "two spheres: Dice vs iterations",
+                Axis::new("iterations", Scale::Linear).range(0.0, 40.0),
+                by_threshold,
+            ),
+            panel(
+                "Dice vs ms per stroke (both scenes)",
+                Axis::new("ms per stroke (rust)", Scale::Linear).range(0.0, max_ms * 1.05),
+                by_scene,
+            ),
+        ],
+    };
+    crate::chart::write_svg(path, &figure)
 }

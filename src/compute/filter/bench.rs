@@ -353,15 +353,15 @@ pub fn run(
     Ok(result)
 }
 
-const BACKENDS: [(&str, plotters::style::RGBColor); 3] = [
-    ("opencl", plotters::style::RGBColor(0x1f, 0x77, 0xb4)),
-    ("rust", plotters::style::RGBColor(0xd6, 0x27, 0x28)),
-    ("scipy", plotters::style::RGBColor(0x2c, 0xa0, 0x2c)),
+const BACKENDS: [(&str, crate::chart::RGBColor); 3] = [
+    ("opencl", crate::chart::RGBColor(0x1f, 0x77, 0xb4)),
+    ("rust", crate::chart::RGBColor(0xd6, 0x27, 0x28)),
+    ("scipy", crate::chart::RGBColor(0x2c, 0xa0, 0x2c)),
 ];
 
 /// Draws ms (log scale, top) and max error in LSB (bottom) per filter, u8 left, u16 right.
 pub fn chart(result: &Value, path: &Path) -> Result<(), String> {
-    use plotters::prelude::*;
+    use crate::chart::{Axis, Figure, Layer, Legend, Mark, Panel, Scale};
     let rows = result["results"].as_array().cloned().unwrap_or_default();
     let filters: Vec<String> = {
         let mut f: Vec<String> = Vec::new();
@@ -373,9 +373,6 @@ pub fn chart(result: &Value, path: &Path) -> Result<(), String> {
         }
         f
     };
-    let e = |x: DrawingAreaErrorKind<_>| x.to_string();
-    let root = SVGBackend::new(path, (1800, 1000)).into_drawing_area();
-    root.fill(&WHITE).map_err(e)?;
     let dims = &result["dims"];
     let title = format!(
         "built-in filters on {}×{}×{} — {} vs Rust ({} threads) vs scipy.ndimage",
@@ -385,103 +382,78 @@ pub fn chart(result: &Value, path: &Path) -> Result<(), String> {
         result["opencl_device"].as_str().unwrap_or("no OpenCL"),
         result["cpu_threads"]
     );
-    let root = root
-        .titled(&title, ("sans-serif", 22))
-        .map_err(|x| x.to_string())?;
-    let panels = root.split_evenly((2, 2));
     let n = filters.len().max(1) as f64;
-    for (pi, panel) in panels.iter().enumerate() {
-        let ty = if pi % 2 == 0 { "u8" } else { "u16" };
-        let errors = pi >= 2;
-        let value = |r: &Value, b: &str| -> Option<f64> {
-            if errors {
-                r["max_error_lsb"][b].as_f64()
+    let panels = (0..4)
+        .map(|pi| {
+            let ty = if pi % 2 == 0 { "u8" } else { "u16" };
+            let errors = pi >= 2;
+            let value = |r: &Value, b: &str| -> Option<f64> {
+                if errors {
+                    r["max_error_lsb"][b].as_f64()
+                } else {
+                    r["ms"][b].as_f64()
+                }
+            };
+            let sel: Vec<&Value> = rows.iter().filter(|r| r["type"] == ty).collect();
+            let max_v = sel
+                .iter()
+                .flat_map(|r| BACKENDS.iter().filter_map(|(b, _)| value(r, b)))
+                .fold(0.0f64, f64::max);
+            // Errors: linear from 0, zero errors still a sliver. Times: log from 1 ms, head
+            // room above the bars for the legend.
+            let (top, base, floor) = if errors {
+                let top = (max_v * 1.2).max(2.0);
+                (top, 0.0, top * 0.005)
             } else {
-                r["ms"][b].as_f64()
-            }
-        };
-        let sel: Vec<&Value> = rows.iter().filter(|r| r["type"] == ty).collect();
-        let max_v = sel
-            .iter()
-            .flat_map(|r| BACKENDS.iter().filter_map(|(b, _)| value(r, b)))
-            .fold(0.0f64, f64::max);
-        let fname = |x: &f64| -> String {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < filters.len() {
-                filters[i as usize].clone()
-            } else {
-                String::new()
-            }
-        };
-        let caption = if errors {
-            format!("{ty}: max |error| vs Rust reference (LSB)")
-        } else {
-            format!("{ty}: ms per call (log)")
-        };
-        let mut b = ChartBuilder::on(panel);
-        b.caption(caption, ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(60)
-            .y_label_area_size(60);
-        let bar = |x0: f64, x1: f64, y: f64, c: RGBColor| {
-            Rectangle::new([(x0, 1.0), (x1, y)], c.filled())
-        };
-        let bars: Vec<(f64, f64, f64, RGBColor)> = sel
-            .iter()
-            .enumerate()
-            .flat_map(|(i, r)| {
-                BACKENDS.iter().enumerate().filter_map(move |(k, (bk, c))| {
-                    value(r, bk).map(|v| {
-                        let x0 = i as f64 - 0.4 + k as f64 * 0.27;
-                        (x0, x0 + 0.25, v, *c)
-                    })
+                ((max_v * 12.0).max(10.0), 1.0, 1.0)
+            };
+            let layers = BACKENDS
+                .iter()
+                .enumerate()
+                .map(|(k, (bk, c))| {
+                    let bars = sel
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(i, r)| {
+                            value(r, bk).map(|v| (i as f64 - 0.4 + k as f64 * 0.27, v.max(floor)))
+                        })
+                        .collect();
+                    let name = if errors { "" } else { bk };
+                    Layer::new(name, bars, Mark::Bars { width: 0.25, base }, *c)
                 })
-            })
-            .collect();
-        if errors {
-            let top = (max_v * 1.2).max(2.0);
-            let mut ch = b
-                .build_cartesian_2d(-0.5f64..(n - 0.5), 0.0f64..top)
-                .map_err(|x| x.to_string())?;
-            ch.configure_mesh()
-                .x_labels(filters.len() * 2 + 1)
-                .x_label_formatter(&fname)
-                .y_desc("LSB")
-                .draw()
-                .map_err(|x| x.to_string())?;
-            ch.draw_series(bars.iter().map(|&(x0, x1, v, c)| {
-                Rectangle::new([(x0, 0.0), (x1, v.max(top * 0.005))], c.filled())
-            }))
-            .map_err(|x| x.to_string())?;
-        } else {
-            // Head room above the bars for the legend.
-            let top = (max_v * 12.0).max(10.0);
-            let mut ch = b
-                .build_cartesian_2d(-0.5f64..(n - 0.5), (1.0f64..top).log_scale())
-                .map_err(|x| x.to_string())?;
-            ch.configure_mesh()
-                .x_labels(filters.len() * 2 + 1)
-                .x_label_formatter(&fname)
-                .y_desc("ms")
-                .draw()
-                .map_err(|x| x.to_string())?;
-            for (bk, c) in BACKENDS {
-                ch.draw_series(
-                    bars.iter()
-                        .filter(|b| b.3 == c)
-                        .map(|&(x0, x1, v, c)| bar(x0, x1, v.max(1.0), c)),
+                .collect();
+            let (caption, y) = if errors {
+                (
+                    format!("{ty}: max |error| vs Rust reference (LSB)"),
+                    Axis::new("LSB", Scale::Linear),
                 )
-                .map_err(|x| x.to_string())?
-                .label(bk)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
+            } else {
+                (
+                    format!("{ty}: ms per call (log)"),
+                    Axis::new("ms", Scale::Log),
+                )
+            };
+            Panel {
+                caption_size: 18,
+                margin: 10,
+                label_areas: (60, 60),
+                legend: Legend::UpperRight,
+                ..Panel::new(
+                    caption,
+                    Axis::new("", Scale::Linear)
+                        .range(-0.5, n - 0.5)
+                        .categories(filters.clone()),
+                    y.range(base, top),
+                    layers,
+                )
             }
-            ch.configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|x| x.to_string())?;
-        }
-    }
-    root.present().map_err(|x| x.to_string())
+        })
+        .collect();
+    let figure = Figure {
+        size: (1800, 1000),
+        title: Some((title, 22)),
+        grid: (2, 2),
+        panels,
+    };
+    crate::chart::write_svg(path, &figure)
 }
