@@ -161,6 +161,41 @@ pub struct ProjectSaveArgs {
     pub output: PathBuf,
 }
 
+/// The one volume file a command reads (`INPUT`) and which channel (`--channel C`) and time
+/// point (`--time T`) of it: flattened into `components`, `measure`, `filter` and `convert`.
+///
+/// The flags are the same everywhere; what an unset one means is each command's, so each sets
+/// its own help (`mut_arg`) and default:
+/// - `components`, `measure`: `--channel` defaults to 0 (shown in --help); no --time reads
+///   the file's own time point (the first, or a `_T` file's) — these doc comments.
+/// - `filter`: no default shown; unset reads channel 0 and the file's own time point
+///   ([`io::read_volume`](crate::io::read_volume)), as before.
+/// - `convert`: unset means every channel / every time point, so no default can stand in.
+#[derive(Debug, Args)]
+pub struct VolumeInput {
+    /// The volume file.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// Channel (0-based).
+    #[arg(long, value_name = "C")]
+    pub channel: Option<usize>,
+    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
+    #[arg(long, value_name = "T")]
+    pub time: Option<usize>,
+}
+
+impl VolumeInput {
+    /// The channel, 0 where none was given.
+    pub fn channel_or_first(&self) -> usize {
+        self.channel.unwrap_or(0)
+    }
+
+    /// Reads the channel (0 where unset) at the time point (the file's own where unset).
+    pub fn read(&self) -> Result<crate::volume::Volume, crate::io::IoError> {
+        crate::io::read_volume(&self.input, self.channel, self.time)
+    }
+}
+
 /// `segment` options.
 ///
 /// The strokes are in pixels of the image `render` would draw with the same `--size` and view
@@ -217,6 +252,9 @@ pub struct SegmentArgs {
 /// `filter` options.
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("what").required(true).args(["kernel", "builtin"])))]
+#[command(mut_arg("input", |a| a.help("The volume file to read")))]
+#[command(mut_arg("channel", |a| a.help("Channel of INPUT (0-based; default 0)")))]
+#[command(mut_arg("time", |a| a.help("Time point of INPUT (0-based; default 0)")))]
 pub struct FilterArgs {
     /// OpenCL C file in FluoRender's form: `__kernel void kernel_main(read_only image3d_t data,
     /// __global DWL* result, unsigned int x, unsigned int y, unsigned int z)` (README "Filters").
@@ -225,18 +263,12 @@ pub struct FilterArgs {
     /// A built-in filter (FluoRender's shipped kernels).
     #[arg(long, value_enum, value_name = "NAME")]
     pub builtin: Option<crate::compute::filter::BuiltinFilter>,
-    /// The volume file to read.
-    #[arg(value_name = "INPUT")]
-    pub input: PathBuf,
     /// The volume file to write (.tif/.tiff or .nrrd/.nhdr).
     #[arg(short, long, value_name = "OUT.tif")]
     pub output: PathBuf,
-    /// Channel of INPUT (0-based; default 0).
-    #[arg(long, value_name = "C")]
-    pub channel: Option<usize>,
-    /// Time point of INPUT (0-based; default 0).
-    #[arg(long, value_name = "T")]
-    pub time: Option<usize>,
+    /// INPUT, --channel, --time (after --output, where they were listed before).
+    #[command(flatten)]
+    pub volume: VolumeInput,
     /// Run N times; passes after the first run in place on the result.
     #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub repeat: u32,
@@ -270,16 +302,11 @@ pub enum ComponentMethod {
 
 /// `components` options.
 #[derive(Debug, Args)]
+#[command(mut_arg("channel", |a| a.default_value("0")))]
 pub struct ComponentsArgs {
-    /// The volume file.
-    #[arg(value_name = "INPUT")]
-    pub input: PathBuf,
-    /// Channel (0-based).
-    #[arg(long, default_value_t = 0, value_name = "C")]
-    pub channel: usize,
-    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
-    #[arg(long, value_name = "T")]
-    pub time: Option<usize>,
+    /// INPUT, --channel (default 0), --time.
+    #[command(flatten)]
+    pub volume: VolumeInput,
     /// Only voxels selected in this mask (.msk NRRD or an 8-bit TIFF of the same dims).
     #[arg(long, value_name = "M")]
     pub mask: Option<PathBuf>,
@@ -326,19 +353,14 @@ pub struct ComponentsArgs {
 
 /// `measure` options.
 #[derive(Debug, Args)]
+#[command(mut_arg("channel", |a| a.default_value("0")))]
 pub struct MeasureArgs {
-    /// The volume file.
-    #[arg(value_name = "INPUT")]
-    pub input: PathBuf,
     /// Rulers JSON (see README "Rulers file").
     #[arg(long, value_name = "FILE.json")]
     pub rulers: PathBuf,
-    /// Channel (0-based).
-    #[arg(long, default_value_t = 0, value_name = "C")]
-    pub channel: usize,
-    /// Time point (0-based); default the file's own (the first, or a `_T` file's).
-    #[arg(long, value_name = "T")]
-    pub time: Option<usize>,
+    /// INPUT, --channel (default 0), --time (after --rulers, where they were listed before).
+    #[command(flatten)]
+    pub volume: VolumeInput,
     /// Write the intensity profile of every ruler as CSV (and a chart beside it, .svg).
     #[arg(long, value_name = "OUT.csv")]
     pub profile: Option<PathBuf>,
@@ -460,19 +482,16 @@ pub struct InfoArgs {
 
 /// `convert` options.
 #[derive(Debug, Args)]
+#[command(mut_arg("input", |a| a.help("The file to read")))]
+#[command(mut_arg("channel", |a| a.help("Write only this channel (0-based); default all")))]
+#[command(mut_arg("time", |a| a.help("Write only this time point (0-based); default all (TIFF) — NRRD needs one")))]
 pub struct ConvertArgs {
-    /// The file to read.
-    #[arg(value_name = "INPUT")]
-    pub input: PathBuf,
     /// The file to write; the format follows the extension (.tif/.tiff: ImageJ TIFF; .nrrd/.nhdr: NRRD).
     #[arg(short, long, value_name = "OUTPUT")]
     pub output: PathBuf,
-    /// Write only this channel (0-based); default all.
-    #[arg(long, value_name = "C")]
-    pub channel: Option<usize>,
-    /// Write only this time point (0-based); default all (TIFF) — NRRD needs one.
-    #[arg(long, value_name = "T")]
-    pub time: Option<usize>,
+    /// INPUT, --channel, --time: unset means every channel / time point.
+    #[command(flatten)]
+    pub volume: VolumeInput,
     /// Compression: none (default), lzw (TIFF only), deflate (TIFF Deflate, NRRD gzip).
     #[arg(long, value_enum, default_value_t = Compress::None, value_name = "KIND")]
     pub compress: Compress,

@@ -21,7 +21,7 @@ use std::time::Instant;
 
 pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let vol = io::read_volume(&a.input, Some(a.channel), a.time)?;
+    let vol = a.volume.read()?;
     let mask = a.mask.as_deref().map(io::read_mask).transpose()?;
     if let Some(m) = &mask {
         if m.dims != vol.dims {
@@ -29,7 +29,7 @@ pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> 
                 "{}: mask dims {:?} differ from {}'s {:?}",
                 a.mask.as_deref().unwrap_or(Path::new("")).display(),
                 m.dims,
-                a.input.display(),
+                a.volume.input.display(),
                 vol.dims
             ))
             .into());
@@ -115,9 +115,9 @@ pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> 
     let total_ms = t0.elapsed().as_secs_f64() * 1e3;
     if a.json {
         let summary = json!({
-            "input": a.input.display().to_string(),
-            "channel": a.channel,
-            "time": a.time,
+            "input": a.volume.input.display().to_string(),
+            "channel": a.volume.channel_or_first(),
+            "time": a.volume.time,
             "dims": vol.dims,
             "method": format!("{:?}", a.method).to_lowercase(),
             "backend": backend,
@@ -134,7 +134,7 @@ pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> 
     } else {
         eprintln!(
             "fluorender components: {} ({}×{}×{}): {} components, {} voxels, labelled in {:.1} ms; wrote {}{}",
-            a.input.display(),
+            a.volume.input.display(),
             vol.dims[0],
             vol.dims[1],
             vol.dims[2],
@@ -152,7 +152,7 @@ pub(super) fn components_run(cli: &Cli, a: &ComponentsArgs, assets: &Assets) -> 
 }
 
 pub(super) fn measure_run(a: &MeasureArgs) -> anyhow::Result<()> {
-    let vol = io::read_volume(&a.input, Some(a.channel), a.time)?;
+    let vol = a.volume.read()?;
     let set = RulerSet::read(&a.rulers)?;
     let measured: Vec<_> = set
         .rulers
@@ -186,7 +186,7 @@ pub(super) fn measure_run(a: &MeasureArgs) -> anyhow::Result<()> {
     }
     if a.json {
         let v = json!({
-            "input": a.input.display().to_string(),
+            "input": a.volume.input.display().to_string(),
             "spacing": vol.spacing,
             "unit": vol.unit,
             "rulers": measured,

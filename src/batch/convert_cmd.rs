@@ -7,7 +7,7 @@ use crate::io::tiff::write::Compression;
 use std::borrow::Cow;
 
 pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
-    if let (Ok(a), Ok(b)) = (args.input.canonicalize(), args.output.canonicalize()) {
+    if let (Ok(a), Ok(b)) = (args.volume.input.canonicalize(), args.output.canonicalize()) {
         if a == b {
             return Err(crate::batch::UsageError(format!(
                 "{}: the output is the input; write to another file",
@@ -16,15 +16,18 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    let ds = io::open(&args.input)?;
+    let ds = io::open(&args.volume.input)?;
     let info = &ds.info;
     let nc = info.channels.len();
     let nt = info.time_points;
-    for (what, idx, count) in [("channel", args.channel, nc), ("time point", args.time, nt)] {
+    for (what, idx, count) in [
+        ("channel", args.volume.channel, nc),
+        ("time point", args.volume.time, nt),
+    ] {
         if let Some(i) = idx {
             if i >= count {
                 return Err(io::IoError::OutOfRange {
-                    path: args.input.clone(),
+                    path: args.volume.input.clone(),
                     what,
                     index: i,
                     count,
@@ -33,10 +36,16 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let channels: Vec<usize> = args.channel.map_or_else(|| (0..nc).collect(), |c| vec![c]);
-    let times: Vec<usize> = args.time.map_or_else(|| (0..nt).collect(), |t| vec![t]);
+    let channels: Vec<usize> = args
+        .volume
+        .channel
+        .map_or_else(|| (0..nc).collect(), |c| vec![c]);
+    let times: Vec<usize> = args
+        .volume
+        .time
+        .map_or_else(|| (0..nt).collect(), |t| vec![t]);
     let Some(ch0) = info.channels.get(channels[0]) else {
-        anyhow::bail!("{}: no channel to convert", args.input.display());
+        anyhow::bail!("{}: no channel to convert", args.volume.input.display());
     };
     let is_tiff = matches!(
         args.output
@@ -82,7 +91,7 @@ pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
         .map_or("?".to_string(), |b| format!("{:.1}", b as f64 / 1048576.0));
     eprintln!(
         "fluorender convert: {} → {}: {} channel(s) × {} time point(s) of {}×{}×{} {:?} in {} ms, peak memory {peak} MiB",
-        args.input.display(),
+        args.volume.input.display(),
         args.output.display(),
         channels.len(),
         times.len(),

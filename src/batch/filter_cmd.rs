@@ -59,7 +59,7 @@ pub(super) fn run(cli: &Cli, args: &FilterArgs, assets: &Assets) -> anyhow::Resu
             return Err(UsageError("give either --kernel FILE.cl or --builtin NAME".into()).into())
         }
     };
-    let volume = io::read_volume(&args.input, args.channel, args.time)?;
+    let volume = args.volume.read()?;
     // No device is needed for a Rust run; a missing one is reported by filter_volume when
     // OpenCL is asked for.
     let cl = if args.backend == Some(Backend::Rust) {
@@ -78,7 +78,7 @@ pub(super) fn run(cli: &Cli, args: &FilterArgs, assets: &Assets) -> anyhow::Resu
         filter_volume(cl.as_ref(), assets, &volume, &kernel, &opts).map_err(usage_or_runtime)?;
     io::write_volume(&args.output, &out.volume)?;
     let summary = FilterSummary {
-        input: args.input.display().to_string(),
+        input: args.volume.input.display().to_string(),
         output: args.output.display().to_string(),
         kernel: kernel.label(),
         channel: out.volume.name.clone(),
