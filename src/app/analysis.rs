@@ -318,11 +318,9 @@ pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
                 max_size,
             };
             Box::new(move |ctx: &JobCtx| {
-                ctx.progress(0.0, format!("reading {}", ch.name));
                 let t = Instant::now();
-                let vol = crate::segment::selector::volume_of(&ch);
+                let vol = ctx.read_channel(&ch)?;
                 let read_ms = t.elapsed().as_secs_f64() * 1e3;
-                ctx.check()?;
                 ctx.progress(0.3, "labelling");
                 let t = Instant::now();
                 let l = components(
@@ -339,9 +337,7 @@ pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
                 let ms = t.elapsed().as_secs_f64() * 1e3;
                 let labels = Arc::new(l.labels);
                 Ok(Box::new(move |s: &mut AppState| {
-                    if s.scene.channels.get(c).map(|x| &x.name) != Some(&ch.name) {
-                        bail!("the scene changed while labelling; nothing was shown");
-                    }
+                    s.still_channel(c, &ch.name, "labelling", "shown")?;
                     let previous_mode = match &s.analysis {
                         Some(a) if a.channel == c => a.previous_mode,
                         _ => s.scene.channels[c].settings.main_mode,
@@ -372,9 +368,7 @@ pub(super) fn prepare(s: &AppState, cmd: &AppCommand) -> anyhow::Result<Work> {
             })
         }
         AppCommand::ChannelStats => Box::new(move |ctx: &JobCtx| {
-            ctx.progress(0.0, format!("reading {}", ch.name));
-            let vol = crate::segment::selector::volume_of(&ch);
-            ctx.check()?;
+            let vol = ctx.read_channel(&ch)?;
             ctx.progress(0.5, "counting");
             let all = intensity_stats(&vol, None);
             ctx.check()?;

@@ -53,6 +53,18 @@ impl JobCtx {
         }
     }
 
+    /// Reads the whole of channel `ch` into memory ("reading NAME" at 0 %), then checks for
+    /// cancellation: the first step of the jobs that work on one channel.
+    pub fn read_channel(
+        &self,
+        ch: &crate::scene::SceneChannel,
+    ) -> Result<crate::volume::Volume, Cancelled> {
+        self.progress(0.0, format!("reading {}", ch.name));
+        let vol = crate::segment::selector::volume_of(ch);
+        self.check()?;
+        Ok(vol)
+    }
+
     /// Whether the user has cancelled.
     pub fn is_cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)

@@ -239,14 +239,10 @@ impl AppState {
                 };
                 let ch = self.scene.channels[c].clone();
                 Box::new(move |ctx: &JobCtx| {
-                    ctx.progress(0.0, format!("reading {}", ch.name));
-                    let vol = crate::segment::selector::volume_of(&ch);
-                    ctx.check()?;
+                    let vol = ctx.read_channel(&ch)?;
                     ctx.progress(0.5, if delete { "deleting" } else { "extracting" });
                     Ok(Box::new(move |s: &mut AppState| {
-                        if s.scene.channels.get(c).map(|x| &x.name) != Some(&ch.name) {
-                            bail!("the scene changed while extracting; nothing was added");
-                        }
+                        s.still_channel(c, &ch.name, "extracting", "added")?;
                         let n = crate::segment::extract::add_to_scene(
                             &mut s.scene,
                             c,
@@ -275,6 +271,22 @@ impl AppState {
             }
             _ => return self.prepare_tool(cmd),
         }))
+    }
+
+    /// Fails unless channel `c` is still the channel `name` that a job started from: the
+    /// scene may have been replaced or changed while the job ran (`while`), and then its
+    /// result is not `nothing_was` (added, shown).
+    pub(super) fn still_channel(
+        &self,
+        c: usize,
+        name: &str,
+        while_: &str,
+        nothing_was: &str,
+    ) -> anyhow::Result<()> {
+        if self.scene.channels.get(c).map(|x| x.name.as_str()) != Some(name) {
+            bail!("the scene changed while {while_}; nothing was {nothing_was}");
+        }
+        Ok(())
     }
 
     pub(super) fn channel(&self, c: Option<usize>) -> anyhow::Result<usize> {

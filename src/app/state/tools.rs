@@ -157,9 +157,7 @@ impl AppState {
         };
         Ok(Box::new(move |ctx: &JobCtx| {
             let label = kernel.label();
-            ctx.progress(0.0, format!("reading {}", ch.name));
-            let vol = crate::segment::selector::volume_of(&ch);
-            ctx.check()?;
+            let vol = ctx.read_channel(&ch)?;
             ctx.progress(0.2, "opening the OpenCL device");
             // OpenCL contexts and queues are made on this (the job's) thread.
             let cl = if wants_cl {
@@ -177,9 +175,7 @@ impl AppState {
             let source_name = ch.name.clone();
             Ok(match run {
                 Ok(out) => Box::new(move |s: &mut AppState| {
-                    if s.scene.channels.get(c).map(|x| &x.name) != Some(&source_name) {
-                        bail!("the scene changed while {label} ran; nothing was added");
-                    }
+                    s.still_channel(c, &source_name, &format!("{label} ran"), "added")?;
                     let n = add_result(s, c, out.volume);
                     let summary = format!(
                         "{label} on channel {c} ({source_name}) -> channel {n} ({}), {} in {:.0} ms",
