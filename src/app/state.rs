@@ -127,6 +127,15 @@ impl AppState {
         }
     }
 
+    /// Voxels selected in channel `c`'s mask (0 without one).
+    pub fn selected_voxels(&self, c: usize) -> usize {
+        self.scene
+            .masks
+            .get(&c)
+            .map(|m| m.mask.selected())
+            .unwrap_or(0)
+    }
+
     /// Replaces the scene (after a load): selection, brush selectors and undo history go.
     pub fn replace_scene(&mut self, scene: Scene) {
         self.scene = scene;

@@ -101,12 +101,7 @@ pub fn analysis_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppC
         ui.input_int("##max", &mut a.max_size).build();
         a.max_size = a.max_size.max(1);
     }
-    let selected = app
-        .scene
-        .masks
-        .get(&c)
-        .map(|m| m.mask.selected())
-        .unwrap_or(0);
+    let selected = app.selected_voxels(c);
     ui.checkbox(
         format!("Only inside the selection ({selected} voxels)"),
         &mut a.selection,

@@ -129,12 +129,7 @@ pub fn brush_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppComm
         out.push(AppCommand::Redo);
     }
     let c = app.selected;
-    let selected = app
-        .scene
-        .masks
-        .get(&c)
-        .map(|m| m.mask.selected())
-        .unwrap_or(0);
+    let selected = app.selected_voxels(c);
     ui.text(format!("Selected voxels: {selected}"));
     if ui.button("Extract") {
         out.push(AppCommand::Extract { delete: false });
