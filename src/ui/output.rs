@@ -89,23 +89,9 @@ pub fn output_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCom
     ui.text("View");
     let mut t = app.scene.tone;
     if tone_ui(ui, "view", &mut t, &mut links.0[2]) {
-        out.push(AppCommand::SetView {
-            mix: None,
-            background: None,
-            tone: Some(t),
-            fog: None,
-            perspective: None,
-            aov: None,
-        });
+        super::view_settings::view(out, |v| v.tone = Some(t));
     }
     if ui.button("Reset view adjustment") {
-        out.push(AppCommand::SetView {
-            mix: None,
-            background: None,
-            tone: Some(ToneMap::default()),
-            fog: None,
-            perspective: None,
-            aov: None,
-        });
+        super::view_settings::view(out, |v| v.tone = Some(ToneMap::default()));
     }
 }

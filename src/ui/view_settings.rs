@@ -2,7 +2,7 @@
 
 use super::{color_f64, combo, slider_f64, UiState};
 use crate::app::{AppCommand, AppState};
-use crate::scene::{Fog, MixMode};
+use crate::scene::{Fog, MixMode, ToneMap};
 use imgui::Ui;
 
 const MIX: [&str; 3] = ["layered", "depth", "composite"];
@@ -23,26 +23,29 @@ fn mix_of(i: usize) -> MixMode {
     }
 }
 
-fn view(out: &mut Vec<AppCommand>, f: impl FnOnce(&mut ViewChange)) {
+/// Pushes a [`AppCommand::SetView`] of what `f` sets (the rest stays).
+pub(super) fn view(out: &mut Vec<AppCommand>, f: impl FnOnce(&mut ViewChange)) {
     let mut v = ViewChange::default();
     f(&mut v);
     out.push(AppCommand::SetView {
         mix: v.mix,
         background: v.background,
-        tone: None,
+        tone: v.tone,
         fog: v.fog,
         perspective: v.perspective,
         aov: v.aov,
     });
 }
 
+/// The view settings one [`AppCommand::SetView`] changes (`None`: stays).
 #[derive(Default)]
-struct ViewChange {
-    mix: Option<MixMode>,
-    background: Option<[f64; 3]>,
-    fog: Option<Fog>,
-    perspective: Option<bool>,
-    aov: Option<f64>,
+pub(super) struct ViewChange {
+    pub(super) mix: Option<MixMode>,
+    pub(super) background: Option<[f64; 3]>,
+    pub(super) tone: Option<ToneMap>,
+    pub(super) fog: Option<Fog>,
+    pub(super) perspective: Option<bool>,
+    pub(super) aov: Option<f64>,
 }
 
 /// The view settings panel.
