@@ -164,6 +164,17 @@ pub struct RulerMeasurement {
     pub point_intensity: Vec<f64>,
 }
 
+impl RulerMeasurement {
+    /// The voxel points as `x y z; x y z; …` (the rulers tables' points column).
+    pub fn points_text(&self) -> String {
+        self.points_voxel
+            .iter()
+            .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
 /// Length in physical units of the polyline through `points` (voxel coordinates).
 pub fn length(points: &[[f64; 3]], spacing: [f64; 3]) -> f64 {
     points

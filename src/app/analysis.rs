@@ -492,11 +492,6 @@ pub fn rulers_table(list: &[PlacedRuler], delimiter: char) -> String {
     out.push('\n');
     for r in list {
         let m = &r.measurement;
-        let pts: Vec<String> = m
-            .points_voxel
-            .iter()
-            .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
-            .collect();
         let cells = [
             r.ruler.name.clone(),
             format!("{:?}", r.ruler.kind).to_lowercase(),
@@ -506,7 +501,7 @@ pub fn rulers_table(list: &[PlacedRuler], delimiter: char) -> String {
             m.angle_deg
                 .map(|v| (v + 0.0).to_string())
                 .unwrap_or_default(),
-            pts.join("; "),
+            m.points_text(),
         ];
         out.push_str(&cells.join(&d));
         out.push('\n');

@@ -197,11 +197,6 @@ pub(super) fn measure_run(a: &MeasureArgs) -> anyhow::Result<()> {
     } else {
         println!("name\tkind\tlength\tunit\tangle_deg\tpoints");
         for m in &measured {
-            let pts: Vec<String> = m
-                .points_voxel
-                .iter()
-                .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
-                .collect();
             println!(
                 "{}\t{:?}\t{}\t{}\t{}\t{}",
                 m.name,
@@ -209,7 +204,7 @@ pub(super) fn measure_run(a: &MeasureArgs) -> anyhow::Result<()> {
                 m.length,
                 m.unit,
                 m.angle_deg.map(|v| v.to_string()).unwrap_or_default(),
-                pts.join("; ")
+                m.points_text()
             );
         }
     }
