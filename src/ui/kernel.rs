@@ -105,6 +105,16 @@ fn examples() -> Vec<BuiltinFilter> {
         .collect()
 }
 
+/// Saves the editor's text to `path` (its file from now on) and says so in the log: the
+/// Kernel tab's Save and the Save-kernel dialog's choice.
+pub(super) fn save_kernel(st: &mut UiState, path: &Path) {
+    let line = match st.kernel.save_to(path) {
+        Ok(()) => format!("saved the kernel {}", path.display()),
+        Err(e) => format!("cannot save the kernel {}: {e}", path.display()),
+    };
+    st.log(line);
+}
+
 /// The "Kernel" tab.
 pub fn kernel_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCommand>) {
     if ui.button("Open...") {
@@ -113,13 +123,7 @@ pub fn kernel_ui(ui: &Ui, app: &AppState, st: &mut UiState, out: &mut Vec<AppCom
     ui.same_line();
     if ui.button("Save") {
         match st.kernel.path.clone() {
-            Some(p) => {
-                let line = match st.kernel.save_to(&p) {
-                    Ok(()) => format!("saved the kernel {}", p.display()),
-                    Err(e) => format!("cannot save the kernel {}: {e}", p.display()),
-                };
-                st.log(line);
-            }
+            Some(p) => save_kernel(st, &p),
             None => {
                 st.file_dialog = Some(FileDialog::save(Purpose::SaveKernel, "kernel.cl"));
             }

@@ -110,13 +110,7 @@ pub fn file_chosen(
             st.log(line);
             st.show_panel = Some("kernel".into());
         }
-        Purpose::SaveKernel => {
-            let line = match st.kernel.save_to(&first) {
-                Ok(()) => format!("saved the kernel {}", first.display()),
-                Err(e) => format!("cannot save the kernel {}: {e}", first.display()),
-            };
-            st.log(line);
-        }
+        Purpose::SaveKernel => super::kernel::save_kernel(st, &first),
         Purpose::ExportComponents => out.push(AppCommand::ExportComponents { path: first }),
         Purpose::ExportRulers => out.push(AppCommand::ExportRulers { path: first }),
     }
