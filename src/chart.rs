@@ -423,4 +423,52 @@ mod tests {
         assert!(s.starts_with("<svg") && s.contains("polyline"));
         std::fs::remove_dir_all(&dir).ok();
     }
+
+    #[test]
+    fn draws_a_titled_grid_of_bars_points_and_categories() {
+        let dir = std::env::temp_dir().join(format!("fr_chart_grid_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("g.svg");
+        let bars = |name: &str| {
+            Panel::new(
+                "bars",
+                Axis::new("", Scale::Linear)
+                    .range(-0.5, 1.5)
+                    .categories(vec!["box".into(), "gauss".into()]),
+                Axis::new("ms", Scale::Log).range(1.0, 100.0),
+                vec![Layer::new(
+                    name,
+                    vec![(-0.4, 20.0), (0.6, 0.5)],
+                    Mark::Bars {
+                        width: 0.25,
+                        base: 1.0,
+                    },
+                    PALETTE[0],
+                )],
+            )
+        };
+        let points = Panel::new(
+            "points",
+            Axis::new("x", Scale::Linear),
+            Axis::new("y", Scale::Linear),
+            vec![Layer::new(
+                "",
+                vec![(0.0, 1.0), (2.0, 3.0)],
+                Mark::Points(3),
+                RED,
+            )],
+        );
+        let figure = Figure {
+            size: (800, 600),
+            title: Some(("the title".into(), 22)),
+            grid: (1, 3),
+            panels: vec![bars("rust"), bars(""), points],
+        };
+        write_svg(&p, &figure).unwrap();
+        let s = std::fs::read_to_string(&p).unwrap();
+        assert!(s.contains("the title") && s.contains("gauss") && s.contains("rust"));
+        // The points panel: two dots.
+        assert!(s.matches("<circle").count() >= 2, "{s}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
