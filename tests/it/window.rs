@@ -58,15 +58,23 @@ impl Xvfb {
             };
             let mut x = Xvfb { child, display };
             for _ in 0..100 {
-                if std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() {
-                    return Some(x);
-                }
                 if let Ok(Some(_)) = x.child.try_wait() {
+                    // Lost the display to another server (tests start them in parallel).
                     break;
+                }
+                // The socket may be another test's server that won the same display number:
+                // ours is up only when the lock names our pid.
+                let ours = std::fs::read_to_string(&lock)
+                    .ok()
+                    .and_then(|s| s.trim().parse::<u32>().ok())
+                    == Some(x.child.id());
+                if ours && std::path::Path::new(&socket).exists() {
+                    return Some(x);
                 }
                 std::thread::sleep(std::time::Duration::from_millis(50));
             }
             let _ = x.child.kill();
+            let _ = x.child.wait();
         }
         skip_or_fail("no free X display for Xvfb");
         None
