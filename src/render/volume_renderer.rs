@@ -10,6 +10,12 @@
 //!    slices of each brick are view-aligned polygons ([`super::slicing`]), blended with
 //!    ONE / ONE_MINUS_SRC_ALPHA (DVR) or MAX (MIP). Bricks come from the [`TexturePool`]; bricks
 //!    whose voxels are all zero are skipped when zero maps to nothing.
+//!    Under the same condition (and [`RendererSettings::empty_space_clip`]) a brick's slices are
+//!    cut to its occupied box grown by one voxel ([`slicing::occupied_unit_box`]), outside which
+//!    every sample is zero and so draws nothing: same planes, fewer fragments. Touching
+//!    neighbours share their face rectangle ([`slicing::seam_consistent_ranges`]) so seams
+//!    rasterise as with whole bricks. Not with colormapped MIP, whose encoding lets a zero
+//!    sample's colormap value win the MAX.
 //! 3. The channel buffer goes into the **output buffer** through the channel's 2-D adjustment
 //!    (`glsl/compose/channel_to_output.frag`), added (composite) or laid over (layered, depth).
 //! 4. The output buffer goes onto the **base buffer**, cleared to the background, through the
@@ -42,14 +48,15 @@
 
 use super::denoise::{self, NoiseFilter};
 use super::pool::{PoolStats, TexturePool};
-use super::slicing::{self, RateContext};
+use super::slicing::{self, RateContext, VoxelRange};
 use super::transfer::{self, VolumeUniforms};
 use crate::assets::Assets;
 use crate::gpu::{
     Blend, Buffer, Framebuffer, GpuContext, GpuError, Program, ProgramCache, VertexArray,
 };
 use crate::scene::{MixMode, RenderMode, Scene, ToneMap};
-use crate::volume::brick::{self, Brick};
+use crate::volume::brick::{self, Brick, UnitBox};
+use crate::volume::VoxelBox;
 use glam::{DMat4, DVec3, DVec4};
 use std::collections::HashMap;
 use std::rc::Rc;
@@ -216,6 +223,9 @@ pub struct RendererSettings {
     pub capture: bool,
     /// Time budget of one interactive frame (`up_time`, ms): sizes the interactive brick quota.
     pub up_time_ms: f64,
+    /// Empty-space clipping: where zero draws nothing, cut each brick's slices to the box of its
+    /// non-zero voxels grown by one voxel (the image is unchanged, fewer fragments are shaded).
+    pub empty_space_clip: bool,
 }
 
 impl Default for RendererSettings {
@@ -226,6 +236,7 @@ impl Default for RendererSettings {
             interactive: false,
             capture: false,
             up_time_ms: 100.0,
+            empty_space_clip: true,
         }
     }
 }
@@ -267,6 +278,8 @@ pub struct FrameStats {
     pub bricks_drawn: usize,
     /// Bricks skipped as empty in this call.
     pub bricks_empty: usize,
+    /// Bricks drawn cut to their occupied box (smaller than the brick) in this call.
+    pub bricks_clipped: usize,
     /// Slice polygons drawn in this call (per channel).
     pub slices: usize,
     /// Fragments shaded in this call: the slice polygons' areas in pixels (one sample each).
@@ -352,6 +365,12 @@ pub struct VolumeRenderer {
     pub pool: TexturePool,
     layouts: HashMap<([u32; 3], u32), Rc<Vec<Brick>>>,
     empty: HashMap<(usize, usize), bool>,
+    /// Occupied box (non-zero voxels, relative to the brick) per (channel, brick size, brick);
+    /// `None`: all
+    /// zero. Like `empty`, it depends on the data only.
+    occupied: HashMap<(usize, u32, usize), Option<VoxelBox>>,
+    /// Seam-consistent draw ranges per (unit channels, brick size).
+    ranges: HashMap<(Vec<usize>, u32), UnitRanges>,
     /// Settings.
     pub settings: RendererSettings,
     size: [u32; 2],
@@ -359,6 +378,9 @@ pub struct VolumeRenderer {
     /// Interactive quota history.
     pub quota: BrickQuota,
 }
+
+/// Per brick of a layout: where a unit draws it (`None`: nowhere).
+type UnitRanges = Rc<Vec<Option<VoxelRange>>>;
 
 fn f32s(m: DMat4) -> [f32; 16] {
     m.to_cols_array().map(|v| v as f32)
@@ -411,6 +433,8 @@ impl VolumeRenderer {
             pool: TexturePool::new(settings.gpu_memory_mb),
             layouts: HashMap::new(),
             empty: HashMap::new(),
+            occupied: HashMap::new(),
+            ranges: HashMap::new(),
             settings,
             size: [w, h],
             progress: None,
@@ -714,9 +738,7 @@ impl VolumeRenderer {
         b: &Brick,
         u: &VolumeUniforms,
     ) -> bool {
-        let zero = transfer::fragment(0.0, 0.0, false, [0.5; 3], u);
-        let zero_masked = transfer::fragment(0.0, 0.0, true, [0.5; 3], u);
-        if zero.iter().chain(zero_masked.iter()).any(|&v| v != 0.0) {
+        if !zero_draws_nothing(u) {
             return false;
         }
         if let Some(&e) = self.empty.get(&(c, b.index)) {
@@ -733,6 +755,57 @@ impl VolumeRenderer {
         };
         self.empty.insert((c, b.index), e);
         e
+    }
+
+    /// The occupied box of brick `b` of channel `c` (relative to the brick; `None`: all zero),
+    /// read once and kept.
+    fn occupancy(&mut self, scene: &Scene, c: usize, b: &Brick) -> Option<VoxelBox> {
+        let key = (c, self.settings.brick_size, b.index);
+        if let Some(o) = self.occupied.get(&key) {
+            return *o;
+        }
+        let src = &scene.channels[c].source;
+        let o = if src.box_is_empty(&b.voxels) == Some(true) {
+            None
+        } else {
+            // When this brick is drawn next, its upload reuses the staged voxels.
+            slicing::occupied_box(
+                self.pool.read_brick((c, b.index), src.as_ref(), b),
+                src.sample_type().bytes(),
+                b.voxels.size,
+            )
+        };
+        self.occupied.insert(key, o);
+        o
+    }
+
+    /// The seam-consistent draw ranges ([`slicing::seam_consistent_ranges`]) of every brick of a
+    /// unit drawing `channels` (a depth unit shares its slices: the union of its channels'
+    /// occupied boxes). Reads each brick of the channels once, on first use.
+    fn unit_ranges(&mut self, scene: &Scene, channels: &[usize]) -> UnitRanges {
+        let key = (channels.to_vec(), self.settings.brick_size);
+        if let Some(r) = self.ranges.get(&key) {
+            return r.clone();
+        }
+        let bricks = self.layout(scene.channels[channels[0]].source.dims());
+        let occupied: Vec<Option<VoxelBox>> = bricks
+            .iter()
+            .map(|b| {
+                channels
+                    .iter()
+                    .filter_map(|&c| self.occupancy(scene, c, b))
+                    .reduce(|u, o| {
+                        let lo: [u32; 3] = std::array::from_fn(|a| u.offset[a].min(o.offset[a]));
+                        let hi: [u32; 3] = std::array::from_fn(|a| {
+                            (u.offset[a] + u.size[a]).max(o.offset[a] + o.size[a])
+                        });
+                        VoxelBox::new(lo, std::array::from_fn(|a| hi[a] - lo[a]))
+                    })
+            })
+            .collect();
+        let r = Rc::new(slicing::seam_consistent_ranges(&bricks, &occupied));
+        self.ranges.insert(key, r.clone());
+        r
     }
 
     fn channel_key(scene: &Scene, c: usize, u: &VolumeUniforms) -> VolumeShaderKey {
@@ -938,24 +1011,41 @@ impl VolumeRenderer {
         let b = &bricks[bi];
         // Per channel: uniforms, program, and whether this brick is drawn at all.
         let mut draws = Vec::new();
+        // Empty-space clipping where every channel of the unit draws nothing at zero (the
+        // empty-brick condition, which covers masked samples too: the mask only picks the
+        // colour, a zero sample stays zero) and none is colormapped MIP, whose encoding lets a
+        // zero sample's colormap value win the MAX.
+        let mut clip = self.settings.empty_space_clip;
         for &c in &channels {
             let (u, _) = self.uniforms(scene, c);
+            let key = Self::channel_key(scene, c, &u);
+            clip &= !key.mip_colormap && zero_draws_nothing(&u);
             if self.brick_is_skippable(scene, c, b, &u) {
                 stats.bricks_empty += 1;
                 continue;
             }
-            let key = Self::channel_key(scene, c, &u);
             let program = self.program_for(gpu, key)?;
             draws.push((c, u, program));
         }
         if draws.is_empty() {
             return Ok(());
         }
+        let geom: UnitBox = match clip {
+            true => match self.unit_ranges(scene, &channels)[bi] {
+                Some(r) => slicing::range_unit_box(b, &r, dims),
+                // All bytes zero although the source said otherwise: the whole brick.
+                None => b.bbox,
+            },
+            false => b.bbox,
+        };
+        if geom != b.bbox {
+            stats.bricks_clipped += 1;
+        }
         let ch0 = &scene.channels[first];
         let (dir, _) = view_dirs(scene, ch0);
         let (_, rate0) = self.uniforms(scene, first);
         let dt = slicing::slice_spacing(dir, dims, ch0.display_spacing(), rate0);
-        let slices = slicing::brick_slices(b, dir, dt);
+        let slices = slicing::brick_slices_in(b, &geom, dir, dt);
         let clip_from_unit = g.proj * scene.camera.view() * scene.camera.channel_model(ch0);
         let (w, h) = (self.size[0] as f64, self.size[1] as f64);
         let frags: f64 = slices
@@ -1181,6 +1271,14 @@ impl VolumeRenderer {
         self.quad.draw(glow::TRIANGLES, 0, 3);
         gpu.set_blend(None);
     }
+}
+
+/// Whether a zero sample draws nothing, unmasked and masked (inversion, thresholds and offsets
+/// below zero, solid mode etc. make zero visible).
+fn zero_draws_nothing(u: &VolumeUniforms) -> bool {
+    let zero = transfer::fragment(0.0, 0.0, false, [0.5; 3], u);
+    let zero_masked = transfer::fragment(0.0, 0.0, true, [0.5; 3], u);
+    zero.iter().chain(zero_masked.iter()).all(|&v| v == 0.0)
 }
 
 fn set_tone(p: &Program, t: &ToneMap) {

@@ -957,3 +957,213 @@ fn noise_reduction_changes_only_what_it_filters() {
         "streamed noise reduction"
     );
 }
+
+/// A 64³ u8 volume holding one small ball near a corner (zero elsewhere): one 64-voxel brick
+/// that is almost all empty space.
+fn sparse_corner_volume() -> Volume {
+    sparse_ball_volume([12.0, 14.0, 11.0])
+}
+
+fn sparse_ball_volume(c: [f64; 3]) -> Volume {
+    let dims = [64u32, 64, 64];
+    let r = 4.0;
+    let mut v = Vec::with_capacity(64 * 64 * 64);
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let d2 = (x as f64 + 0.5 - c[0]).powi(2)
+                    + (y as f64 + 0.5 - c[1]).powi(2)
+                    + (z as f64 + 0.5 - c[2]).powi(2);
+                // A solid core of radius r and a Gaussian rim that rounds to 0 by d ≈ 2r.
+                let rim = (d2.sqrt() - r).max(0.0);
+                v.push((255.0 * (-(rim * rim) / 2.0).exp()).round() as u8);
+            }
+        }
+    }
+    Volume::new("sparse", dims, Voxels::U8(v)).unwrap()
+}
+
+fn render_stats(
+    gpu: &GpuContext,
+    scene: &Scene,
+    s: RendererSettings,
+) -> (Vec<f32>, fluorender::render::volume_renderer::FrameStats) {
+    let mut r = VolumeRenderer::new(gpu, &disk_assets(), W, H, s).unwrap();
+    let st = r.render(gpu, scene).unwrap();
+    assert!(st.done);
+    (r.base().read_rgba_f32(), st)
+}
+
+fn max_mean(a: &[f32], b: &[f32]) -> (f64, f64) {
+    let mut max = 0.0f64;
+    let mut sum = 0.0;
+    let mut n = 0;
+    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        for c in 0..3 {
+            let d = (pa[c] - pb[c]).abs() as f64;
+            max = max.max(d);
+            sum += d;
+            n += 1;
+        }
+    }
+    (max, sum / n as f64)
+}
+
+#[test]
+fn empty_space_clipping_keeps_the_image_and_shades_far_fewer_fragments() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let mut base = Scene::new(vec![channel(
+        "ball",
+        sparse_corner_volume(),
+        [1.0, 0.8, 0.3],
+    )]);
+    base.channels[0].settings.sample_rate = 2.0;
+    let mut rotated = base.clone();
+    rotated.camera.obj_rot = [25.0, -35.0, 10.0];
+    let mut mip = base.clone();
+    mip.channels[0].settings.render_mode = RenderMode::Mip;
+    let mut shaded = rotated.clone();
+    shaded.channels[0].settings.shading = true;
+    shaded.channels[0].settings.boundary[0] = 0.2;
+    let mut persp = rotated.clone();
+    persp.camera.perspective = true;
+    persp.camera.aov = 30.0;
+    let mut depth = Scene::new(vec![
+        channel("ball", sparse_corner_volume(), [1.0, 0.8, 0.3]),
+        channel(
+            "far ball",
+            sparse_ball_volume([48.0, 40.0, 44.0]),
+            [0.2, 0.5, 1.0],
+        ),
+    ]);
+    depth.mix = MixMode::Depth;
+    depth.camera.obj_rot = [25.0, -35.0, 10.0];
+    for (name, scene, brick) in [
+        ("front, one brick", &base, 64),
+        ("rotated, one brick", &rotated, 64),
+        ("rotated, 16-voxel bricks", &rotated, 16),
+        ("MIP", &mip, 64),
+        ("shaded with boundary", &shaded, 64),
+        ("perspective", &persp, 64),
+        ("depth mode, two channels, 16-voxel bricks", &depth, 16),
+    ] {
+        let on = settings(brick);
+        assert!(on.empty_space_clip, "on by default");
+        let off = RendererSettings {
+            empty_space_clip: false,
+            ..on
+        };
+        let (img_on, st_on) = render_stats(&gpu, scene, on);
+        let (img_off, st_off) = render_stats(&gpu, scene, off);
+        let (max, mean) = max_mean(&img_on, &img_off);
+        let ratio = st_off.fragments as f64 / st_on.fragments.max(1) as f64;
+        eprintln!(
+            "{name}: clip vs full max {max:.5} mean {mean:.6}, fragments {} → {} (÷{ratio:.1}), \
+             clipped bricks {}, lit {}",
+            st_off.fragments,
+            st_on.fragments,
+            st_on.bricks_clipped,
+            lit(&img_on)
+        );
+        assert!(lit(&img_on) > 20, "{name}: image nearly empty");
+        assert!(
+            max <= 0.01 && mean <= 3e-4,
+            "{name}: clipped vs full max {max} mean {mean}"
+        );
+        // Against the CPU reference with the bounds of `dvr_composite_matches_reference`.
+        let cpu = reference::render(scene, &on, W, H);
+        let (rmax, rmean) = diff(&img_on, &cpu);
+        assert!(
+            rmax <= 0.01 && rmean <= 3e-4,
+            "{name}: clipped vs reference max {rmax} mean {rmean}"
+        );
+        assert!(st_on.bricks_clipped > 0 && st_off.bricks_clipped == 0);
+        assert_eq!(st_on.bricks_empty, st_off.bricks_empty);
+        if brick == 64 {
+            assert!(ratio > 10.0, "{name}: fragments only ÷{ratio:.1}");
+        } else {
+            assert!(ratio > 2.0, "{name}: fragments only ÷{ratio:.1}");
+        }
+    }
+}
+
+#[test]
+fn empty_space_clipping_is_off_where_zero_is_visible() {
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let plain = Scene::new(vec![channel(
+        "ball",
+        sparse_corner_volume(),
+        [1.0, 0.8, 0.3],
+    )]);
+    let mut inverted = plain.clone();
+    inverted.channels[0].settings.invert = true;
+    let mut offset = plain.clone();
+    offset.channels[0].settings.offsets[0] = -0.2;
+    let mut cmap_mip = plain.clone();
+    cmap_mip.channels[0].settings.render_mode = RenderMode::Mip;
+    cmap_mip.channels[0].settings.main_mode = ColorMode::Colormap;
+    cmap_mip.channels[0].settings.colormap_proj = 2;
+    for (name, scene) in [
+        ("inverted", &inverted),
+        ("low offset below zero", &offset),
+        ("colormapped MIP", &cmap_mip),
+    ] {
+        let on = settings(64);
+        let off = RendererSettings {
+            empty_space_clip: false,
+            ..on
+        };
+        let (img_on, st_on) = render_stats(&gpu, scene, on);
+        let (img_off, st_off) = render_stats(&gpu, scene, off);
+        assert_eq!(st_on.bricks_clipped, 0, "{name}: clipped");
+        assert_eq!(st_on.fragments, st_off.fragments, "{name}");
+        assert_eq!(img_on, img_off, "{name}: images differ");
+    }
+    // Sanity: the plain channel is clipped, and the inverted one is lit over the whole volume.
+    let (_, st) = render_stats(&gpu, &plain, settings(64));
+    assert_eq!(st.bricks_clipped, 1);
+    let (img, _) = render_stats(&gpu, &inverted, settings(64));
+    assert!(lit(&img) > (W * H / 2) as usize, "inverted zero is visible");
+}
+
+#[test]
+fn empty_space_clipping_keeps_masks_on_zero_voxels_invisible_and_the_rest_unchanged() {
+    use fluorender::scene::ChannelMask;
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    // A selection over the ball and over empty space far from it: the shader only takes the
+    // mask colour from the mask, the sample's value still decides what shows, so masked zero
+    // voxels draw nothing and clipping keeps the image.
+    let mut s = Scene::new(vec![channel(
+        "ball",
+        sparse_corner_volume(),
+        [1.0, 0.8, 0.3],
+    )]);
+    s.channels[0].settings.mask_color = Some([0.0, 0.3, 1.0]);
+    let mut m = ball_mask([64, 64, 64], [12.0, 14.0, 11.0], 3.0);
+    let far = ball_mask([64, 64, 64], [44.0, 40.0, 40.0], 10.0);
+    for (a, b) in m.data.iter_mut().zip(far.data.iter()) {
+        *a = (*a).max(*b);
+    }
+    s.masks.insert(0, ChannelMask::new(m));
+    let on = settings(16);
+    let off = RendererSettings {
+        empty_space_clip: false,
+        ..on
+    };
+    let (img_on, st_on) = render_stats(&gpu, &s, on);
+    let (img_off, st_off) = render_stats(&gpu, &s, off);
+    let (max, mean) = max_mean(&img_on, &img_off);
+    assert!(st_on.bricks_clipped > 0 && st_on.fragments < st_off.fragments);
+    assert!(
+        max <= 0.01 && mean <= 3e-4,
+        "masked: clipped vs full max {max} mean {mean}"
+    );
+    let blue: f32 = img_on.chunks_exact(4).map(|p| p[2]).sum();
+    assert!(blue > 1.0, "the mask colour shows on the ball");
+}
