@@ -614,6 +614,10 @@ pub struct RenderArgs {
     /// Largest brick edge in voxels (FluoRender `force_brick_size`).
     #[arg(long, default_value_t = 256, value_name = "N")]
     pub brick_size: u32,
+    /// Draw whole bricks: no empty-space clipping of the slices (the image is the same; for
+    /// measuring what the clipping saves).
+    #[arg(long)]
+    pub no_empty_space_clip: bool,
     /// Draw progressively in frames of this many milliseconds (FluoRender's `up_time`) until
     /// done, and report the first frame; without it the frame is drawn in one go.
     #[arg(long, value_name = "MS")]

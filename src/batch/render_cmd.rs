@@ -44,6 +44,10 @@ pub struct RenderSummary {
     pub bricks_empty: usize,
     /// Slice polygons drawn.
     pub slices: usize,
+    /// Fragments shaded (the slice polygons' areas in pixels).
+    pub fragments: u64,
+    /// Bricks drawn cut to their occupied box (empty-space clipping).
+    pub bricks_clipped: usize,
     /// Texture pool counters.
     pub pool: crate::render::pool::PoolStats,
     /// Per channel: name and the 4×4 pixel-from-voxel matrix (column-major).
@@ -271,6 +275,8 @@ fn draw(
         sum.bricks_drawn += s.bricks_drawn;
         sum.bricks_empty += s.bricks_empty;
         sum.slices += s.slices;
+        sum.fragments += s.fragments;
+        sum.bricks_clipped += s.bricks_clipped;
         sum.pool = s.pool;
         sum.units = s.units;
         if first.is_none() {
@@ -311,6 +317,8 @@ fn summary(
         bricks_drawn: sum.bricks_drawn,
         bricks_empty: sum.bricks_empty,
         slices: sum.slices,
+        fragments: sum.fragments,
+        bricks_clipped: sum.bricks_clipped,
         pool: sum.pool,
         pixel_from_voxel: scene
             .channels
@@ -391,6 +399,7 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
     let mut settings = RendererSettings {
         brick_size: args.brick_size,
         capture: true,
+        empty_space_clip: !args.no_empty_space_clip,
         ..RendererSettings::default()
     };
     let scene = match &args.project {

@@ -1,6 +1,7 @@
 //! Render suite: frame time against channel count (full frame and first progressive frame),
 //! image error against sample rate and ms per frame, and the renderer's samples per second
-//! against a trivial shader's (the GL device's fill ceiling), all in one run.
+//! against a trivial shader's (the GL device's fill ceiling), and empty-space clipping on and off
+//! (1, 8, 32 channels), all in one run.
 
 use super::html_table;
 use crate::assets::Assets;
@@ -242,7 +243,61 @@ pub fn run(
         }));
     }
 
-    // 4. Samples per second against the fill ceiling.
+    // 4. Empty-space clipping on and off, side by side on the same channels (warm frames).
+    let mut clip_rows = Vec::new();
+    let (mut on_pts, mut off_pts) = (Vec::new(), Vec::new());
+    for n in [1usize, 8, 32] {
+        let scene = Scene::demo(&DemoAtlas {
+            channels: n,
+            ..DemoAtlas::default()
+        });
+        let measure = |clip: bool| -> anyhow::Result<FrameStats> {
+            let s = RendererSettings {
+                empty_space_clip: clip,
+                ..settings
+            };
+            let mut r = VolumeRenderer::new(&gpu, assets, size, size, s)?;
+            frame(&gpu, &mut r, &scene)?;
+            frame(&gpu, &mut r, &scene)
+        };
+        let off = measure(false)?;
+        let on = measure(true)?;
+        off_pts.push((n as f64, off.ms));
+        on_pts.push((n as f64, on.ms));
+        clip_rows.push(json!({
+            "channels": n,
+            "ms_clipped": on.ms,
+            "ms_full": off.ms,
+            "ms_full_over_clipped": off.ms / on.ms.max(1e-9),
+            "fragments_clipped": on.fragments,
+            "fragments_full": off.fragments,
+            "fragments_full_over_clipped": off.fragments as f64 / on.fragments.max(1) as f64,
+            "bricks_drawn": on.bricks_drawn,
+            "bricks_clipped": on.bricks_clipped,
+            "bricks_empty": on.bricks_empty,
+        }));
+    }
+    line_chart(
+        &out.join("render_empty_space.svg"),
+        &format!(
+            "Empty-space clipping: frame time vs channels ({size}², bricks of {})",
+            settings.brick_size
+        ),
+        ("channels", Scale::Log),
+        ("ms", Scale::Log),
+        &[
+            Series {
+                name: "slices cut to occupied boxes (default)".into(),
+                points: on_pts,
+            },
+            Series {
+                name: "whole bricks".into(),
+                points: off_pts,
+            },
+        ],
+    )?;
+
+    // 5. Samples per second against the fill ceiling.
     let ceiling = fill_ceiling(&gpu, assets, size)?;
     let best = sample_rates.iter().copied().fold(0.0, f64::max);
     let v = json!({
@@ -254,6 +309,7 @@ pub fn run(
         "channels": rows,
         "sample_rate_error": err_rows,
         "features": feature_rows,
+        "empty_space_clip": clip_rows,
         "reference_sample_rate": ref_rate,
         "fill_ceiling_fragments_per_s": ceiling,
         "best_samples_per_s": best,
@@ -307,11 +363,39 @@ pub fn run(
         &["8 channels with", "ms", "× plain", "slices"],
         &feature_cells,
     );
+    let clip_cells: Vec<Vec<String>> = v["empty_space_clip"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|r| {
+                    let f = |k: &str, d: usize| format!("{:.*}", d, r[k].as_f64().unwrap_or(0.0));
+                    vec![
+                        r["channels"].to_string(),
+                        f("ms_full", 0),
+                        f("ms_clipped", 0),
+                        f("ms_full_over_clipped", 2),
+                        f("fragments_full_over_clipped", 2),
+                    ]
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let clip_table = html_table(
+        &[
+            "channels",
+            "whole bricks ms",
+            "clipped ms",
+            "× faster",
+            "× fewer fragments",
+        ],
+        &clip_cells,
+    );
     let html = format!(
         "<h2>Renderer</h2><p>{} ({}), {size}² image, bricks of {}. Fill ceiling (constant shader, additive \
          RGBA32F): {:.0} M fragments/s; the renderer reaches {:.0} M samples/s ({:.0} %).</p>{table}\
          <p><img src=render_channels.svg></p><p><img src=render_error_vs_ms.svg></p>\
-         <h3>Optional stages</h3>{feature_table}",
+         <h3>Optional stages</h3>{feature_table}\
+         <h3>Empty-space clipping</h3>{clip_table}<p><img src=render_empty_space.svg></p>",
         gpu.info.renderer,
         gl.name(),
         settings.brick_size,

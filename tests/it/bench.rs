@@ -38,12 +38,24 @@ fn quick_bench_writes_results_charts_and_report() {
     assert_eq!(feats.len(), 4);
     assert!(feats.iter().all(|f| f["ms"].as_f64().unwrap() > 0.0));
     assert!(feats[2]["slices"].as_u64() > feats[0]["slices"].as_u64());
+    // Empty-space clipping side by side: 1, 8, 32 channels, clipped frames shade fewer
+    // fragments than whole bricks.
+    let clip = r["empty_space_clip"].as_array().unwrap();
+    assert_eq!(clip.len(), 3);
+    for c in clip {
+        assert!(c["ms_clipped"].as_f64().unwrap() > 0.0 && c["ms_full"].as_f64().unwrap() > 0.0);
+        assert!(
+            c["fragments_full_over_clipped"].as_f64().unwrap() > 1.2,
+            "{c}"
+        );
+    }
     assert!(r["fill_ceiling_fragments_per_s"].as_f64().unwrap() > 0.0);
     let frac = r["fraction_of_ceiling"].as_f64().unwrap();
     assert!(frac > 0.0 && frac < 1.5, "{frac}");
     for f in [
         "render_channels.svg",
         "render_error_vs_ms.svg",
+        "render_empty_space.svg",
         "index.html",
     ] {
         let s = std::fs::read_to_string(dir.join(f)).unwrap();
