@@ -374,6 +374,8 @@ pub struct VolumeRenderer {
     occupied: HashMap<(usize, u32, usize), Option<VoxelBox>>,
     /// Seam-consistent draw ranges per (unit channels, brick size).
     ranges: HashMap<(Vec<usize>, u32), UnitRanges>,
+    /// The voxel source of each channel when it was last drawn ([`Self::sync_sources`]).
+    sources: Vec<Option<Arc<dyn crate::scene::VoxelSource>>>,
     /// Settings.
     pub settings: RendererSettings,
     size: [u32; 2],
@@ -437,6 +439,7 @@ impl VolumeRenderer {
             layouts: HashMap::new(),
             empty: HashMap::new(),
             occupied: HashMap::new(),
+            sources: Vec::new(),
             ranges: HashMap::new(),
             settings,
             size: [w, h],
@@ -448,6 +451,42 @@ impl VolumeRenderer {
     /// Image size.
     pub fn size(&self) -> [u32; 2] {
         self.size
+    }
+
+    /// Forgets what is cached for channels whose voxel source is not the one seen last time
+    /// (a scene replaced with the same channel indices, a channel filtered or edited in place):
+    /// its bricks, masks and labels in the pool, its empty flags and occupied boxes. The
+    /// renderer holds the sources it has seen, so a new source can never reuse an old one's
+    /// address. Returns whether anything was forgotten.
+    fn sync_sources(&mut self, scene: &Scene) -> bool {
+        let n = scene.channels.len().max(self.sources.len());
+        let mut changed = Vec::new();
+        for c in 0..n {
+            let now = scene.channels.get(c).map(|ch| &ch.source);
+            let same = match (self.sources.get(c).and_then(|s| s.as_ref()), now) {
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                (None, None) => true,
+                _ => false,
+            };
+            if !same {
+                changed.push(c);
+            }
+        }
+        if changed.is_empty() {
+            return false;
+        }
+        for &c in &changed {
+            self.pool.evict_channel(c);
+            self.empty.retain(|k, _| k.0 != c);
+            self.occupied.retain(|k, _| k.0 != c);
+            self.ranges.retain(|k, _| !k.0.contains(&c));
+        }
+        self.sources = scene
+            .channels
+            .iter()
+            .map(|ch| Some(ch.source.clone()))
+            .collect();
+        true
     }
 
     /// Resizes the image buffers to `w`×`h` (the window's view was resized); the brick pool
@@ -508,6 +547,9 @@ impl VolumeRenderer {
     ) -> Result<FrameStats, GpuError> {
         let start = Instant::now();
         let mut stats = FrameStats::default();
+        if self.sync_sources(scene) {
+            self.progress = None;
+        }
         // Hidden channels hold no GPU memory.
         for (c, ch) in scene.channels.iter().enumerate() {
             if !ch.settings.visible && self.pool.holds_channel(c) {

@@ -1167,3 +1167,32 @@ fn empty_space_clipping_keeps_masks_on_zero_voxels_invisible_and_the_rest_unchan
     let blue: f32 = img_on.chunks_exact(4).map(|p| p[2]).sum();
     assert!(blue > 1.0, "the mask colour shows on the ball");
 }
+
+#[test]
+fn a_channel_whose_voxels_are_replaced_is_drawn_anew() {
+    let Some(gpu) = headless_gpu(GlBackend::Egl) else {
+        return;
+    };
+    // One renderer through a scene change that keeps the channel indices (a new file loaded,
+    // a channel filtered or its selection deleted in place): it must not draw the old bricks,
+    // empty flags or occupied boxes.
+    let a = two_channel_scene();
+    let mut b = a.clone();
+    b.channels[0].source = Arc::new(blob_volume([6.0, 20.0, 5.0], 4.0));
+    b.channels[1].source = Arc::new(blob_volume_ramp([26.0, 6.0, 15.0], 3.0, false));
+    let fresh = gl_render(&gpu, &b, settings(8));
+    let mut r = VolumeRenderer::new(&gpu, &disk_assets(), W, H, settings(8)).unwrap();
+    r.render(&gpu, &a).unwrap();
+    let before = r.base().read_rgba_f32();
+    r.render(&gpu, &b).unwrap();
+    let after = r.base().read_rgba_f32();
+    assert_ne!(before, fresh, "the two scenes look different");
+    assert_eq!(after, fresh, "the reused renderer draws the new voxels");
+    // Fewer channels than before: nothing of the dropped one is drawn.
+    let mut c = b.clone();
+    c.channels.truncate(1);
+    c.groups[0].channels = vec![0];
+    let fresh_c = gl_render(&gpu, &c, settings(8));
+    r.render(&gpu, &c).unwrap();
+    assert_eq!(r.base().read_rgba_f32(), fresh_c);
+}
