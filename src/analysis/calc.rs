@@ -17,10 +17,12 @@
 //! `max_value` is above 255, else 8-bit; it stores `round(r · 65535)` or `round(r · 255)` with
 //! that type's full range as `max_value`, as FluoRender's empty result volume does.
 //!
-//! One-operand operations keep the operand's dims, spacing, sample type and `max_value`:
-//! apply mask (type 5, `_EXTRACTED`, value · mask/255), apply the inverted mask (type 6,
-//! `_DELETED`, value · (1 − mask/255)) and fill holes (type 9, `_FILLED`, FluoRender's
-//! bounding-box ray test, 8-bit 0/255).
+//! One-operand operations keep the operand's dims and spacing: apply mask (type 5,
+//! `_EXTRACTED`, value · mask/255) and apply the inverted mask (type 6, `_DELETED`,
+//! value · (1 − mask/255); type 7, in place, when the name already contains `_DELETED`) are
+//! 16-bit if the operand's `max_value` > 255, else 8-bit (`CreateVolumeResult1`; float stays
+//! float) — these are also the brush's Extract and Delete ([`crate::segment::extract`]);
+//! fill holes (type 9, `_FILLED`, FluoRender's bounding-box ray test) is 8-bit 0/255.
 
 use super::AnalysisError;
 use crate::volume::{Mask, Volume, Voxels};
@@ -137,7 +139,7 @@ fn result_volume(
 }
 
 fn check_mask(vol: &Volume, mask: &Mask) -> Result<(), AnalysisError> {
-    if vol.dims != mask.dims {
+    if vol.dims != mask.dims || mask.data.len() != vol.voxel_count() {
         return Err(AnalysisError::DimsMismatch {
             what: format!("mask of {:?}", vol.name),
             a: vol.dims,
@@ -197,26 +199,51 @@ pub fn calculate(
     ))
 }
 
-/// `vol` with each stored value scaled by `w(i)` in [0, 1], same type and `max_value`.
-fn scaled(vol: &Volume, name: String, w: impl Fn(usize) -> f64 + Sync) -> Volume {
-    let voxels = match &vol.voxels {
-        Voxels::U8(v) => Voxels::U8(
-            v.par_iter()
-                .enumerate()
-                .map(|(i, &x)| (x as f64 * w(i)).round() as u8)
-                .collect(),
+/// FluoRender's name test in `VolumeSelector::Erase` (and `DataTreeCtrl::BrushCreateInv`):
+/// deleting from a channel whose name contains `_DELETED` is calculator type 7, which
+/// replaces that channel's data in place (`VolumeData::Replace`), so the name stays.
+pub fn deletes_in_place(name: &str) -> bool {
+    name.contains("_DELETED")
+}
+
+/// Types 5–7: `vol`'s stored values times `w(i)` in [0, 1], typed as FluoRender's
+/// `VolumeCalculator::CreateVolumeResult1` types the result: 16-bit if the source's
+/// `max_value` > 255, else 8-bit (`bits = GetMaxValue() > 255.0 ? 16 : 8`); float stays
+/// float (FluoRender has no float channels). Values are `round(raw · w)`; `max_value` is the
+/// source's (255 for an 8-bit result), so the copied transfer function shows the result as
+/// the source. FluoRender multiplies the *texture* value, which for 16-bit data whose max
+/// ≤ 255 would store `raw/65535` into 8 bits, i.e. erase it; here such data keeps its
+/// values (they fit in 8 bits).
+fn masked(vol: &Volume, name: String, w: impl Fn(usize) -> f64 + Sync) -> Volume {
+    let n = vol.voxel_count();
+    let val = |i: usize| (vol.raw(i) * w(i)).round();
+    let (voxels, max_value) = match &vol.voxels {
+        Voxels::F32(v) => (
+            Voxels::F32(
+                v.par_iter()
+                    .enumerate()
+                    .map(|(i, &x)| (x as f64 * w(i)) as f32)
+                    .collect(),
+            ),
+            vol.max_value,
         ),
-        Voxels::U16(v) => Voxels::U16(
-            v.par_iter()
-                .enumerate()
-                .map(|(i, &x)| (x as f64 * w(i)).round() as u16)
-                .collect(),
+        _ if vol.max_value > 255.0 => (
+            Voxels::U16(
+                (0..n)
+                    .into_par_iter()
+                    .map(|i| val(i).clamp(0.0, 65535.0) as u16)
+                    .collect(),
+            ),
+            vol.max_value,
         ),
-        Voxels::F32(v) => Voxels::F32(
-            v.par_iter()
-                .enumerate()
-                .map(|(i, &x)| (x as f64 * w(i)) as f32)
-                .collect(),
+        _ => (
+            Voxels::U8(
+                (0..n)
+                    .into_par_iter()
+                    .map(|i| val(i).clamp(0.0, 255.0) as u8)
+                    .collect(),
+            ),
+            255.0,
         ),
     };
     Volume {
@@ -225,24 +252,38 @@ fn scaled(vol: &Volume, name: String, w: impl Fn(usize) -> f64 + Sync) -> Volume
         spacing: vol.spacing,
         unit: vol.unit.clone(),
         voxels,
-        max_value: vol.max_value,
+        max_value,
     }
 }
 
-/// Type 5, extract: `value · mask/255`, named `<name>_EXTRACTED`.
+/// Type 5, extract: `value · mask/255`, named `<name>_EXTRACTED`, 16-bit if the source's
+/// `max_value` > 255, else 8-bit (float stays float). FluoRender 2.34: the brush's Extract
+/// (`Selection/VolumeSelector.cpp`, `VolumeSelector::Extract`) →
+/// `VolumeCalculator::CalculateGroup(5)` → `CalculateSingle` → `Calculate` →
+/// `CreateVolumeResult1` (`Calculate/VolumeCalculator.cpp`). The one implementation of
+/// extraction: `fluorender calc mask`, `fluorender segment --extract` and the app's Extract
+/// ([`crate::segment::extract`]) all use it.
 pub fn apply_mask(vol: &Volume, mask: &Mask) -> Result<Volume, AnalysisError> {
     check_mask(vol, mask)?;
-    Ok(scaled(vol, format!("{}_EXTRACTED", vol.name), |i| {
+    Ok(masked(vol, format!("{}_EXTRACTED", vol.name), |i| {
         mask.data[i] as f64 / 255.0
     }))
 }
 
-/// Type 6, delete: `value · (1 − mask/255)`, named `<name>_DELETED`.
+/// Type 6, delete: `value · (1 − mask/255)`, named `<name>_DELETED`, typed as
+/// [`apply_mask`]; a channel whose name already contains `_DELETED` keeps its name
+/// ([`deletes_in_place`]: FluoRender's `VolumeSelector::Erase` then runs type 7, which
+/// `CalculateSingle` puts back into the source with `VolumeData::Replace`). The one
+/// implementation of deletion: `fluorender calc delete`, `fluorender segment --delete` and the
+/// app's Delete.
 pub fn apply_inverted_mask(vol: &Volume, mask: &Mask) -> Result<Volume, AnalysisError> {
     check_mask(vol, mask)?;
-    Ok(scaled(vol, format!("{}_DELETED", vol.name), |i| {
-        1.0 - mask.data[i] as f64 / 255.0
-    }))
+    let name = if deletes_in_place(&vol.name) {
+        vol.name.clone()
+    } else {
+        format!("{}_DELETED", vol.name)
+    };
+    Ok(masked(vol, name, |i| 1.0 - mask.data[i] as f64 / 255.0))
 }
 
 /// A mask of the voxels of `vol` above 0 (255 there, 0 elsewhere), for using a channel as

@@ -607,6 +607,37 @@ fn channel_arithmetic() {
     assert!(calc::apply_mask(&c, &m).is_err());
 }
 
+/// Extract/delete are typed as FluoRender's `VolumeCalculator::CreateVolumeResult1` types
+/// them (16-bit if the source's max > 255, else 8-bit), not as the source is, and deleting
+/// from a `_DELETED` channel (type 7) keeps its name.
+#[test]
+fn mask_results_are_8_or_16_bit_by_max_value_and_delete_in_place_keeps_the_name() {
+    let m = Mask {
+        dims: [3, 1, 1],
+        data: vec![255, 51, 0],
+    };
+    // 16-bit data whose max is 200: an 8-bit result with the same values.
+    let low = Volume::new("low", [3, 1, 1], Voxels::U16(vec![200, 100, 50])).unwrap();
+    assert_eq!(low.max_value, 200.0);
+    let e = calc::apply_mask(&low, &m).unwrap();
+    assert_eq!(e.voxels, Voxels::U8(vec![200, 20, 0]));
+    assert_eq!(e.max_value, 255.0);
+    let d = calc::apply_inverted_mask(&low, &m).unwrap();
+    assert_eq!(d.voxels, Voxels::U8(vec![0, 80, 50]));
+    assert_eq!(d.name, "low_DELETED");
+    // max 4095: 16-bit, the source's max_value.
+    let high = Volume::new("high", [3, 1, 1], Voxels::U16(vec![4095, 1000, 7])).unwrap();
+    let e = calc::apply_mask(&high, &m).unwrap();
+    assert_eq!(e.voxels, Voxels::U16(vec![4095, 200, 0]));
+    assert_eq!(e.max_value, 4095.0);
+    assert_eq!(e.name, "high_EXTRACTED");
+    // Type 7: a name that already contains `_DELETED` stays.
+    let again = calc::apply_inverted_mask(&d, &m).unwrap();
+    assert_eq!(again.name, "low_DELETED");
+    assert_eq!(again.voxels, Voxels::U8(vec![0, 64, 50]));
+    assert!(calc::deletes_in_place("x_DELETED_2") && !calc::deletes_in_place("x_deleted"));
+}
+
 #[test]
 fn fill_holes_closes_inner_holes_and_keeps_notches() {
     // A solid 9×9×5 block of 200 with a 1-voxel and a 2×2×1 hole inside and a notch on its

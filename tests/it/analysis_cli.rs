@@ -393,3 +393,66 @@ fn colocalize_prints_the_matrix() {
     assert!(o.status.success(), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).starts_with("1: a.tif\t2: a.tif\n"));
 }
+
+/// `calc mask|delete` give what the brush's Extract/Delete give (one implementation,
+/// FluoRender's `VolumeCalculator::CreateVolumeResult1`): 16-bit if the source's max > 255,
+/// else 8-bit; `_EXTRACTED` / `_DELETED`; a `_DELETED` source keeps its name.
+#[test]
+fn calc_mask_and_delete_are_8_or_16_bit_by_max_and_match_the_brush() {
+    let d = scratch("calc-mask-type");
+    let mut m = Mask::empty([12, 8, 6]);
+    m.data.iter_mut().step_by(3).for_each(|v| *v = 255);
+    m.data.iter_mut().skip(1).step_by(3).for_each(|v| *v = 100);
+    let msk = d.join("m.msk");
+    io::write_mask(&msk, &m, [0.5, 0.5, 2.0]).unwrap();
+    let Voxels::U8(b) = blobs().voxels else {
+        panic!()
+    };
+    let low = Volume::new(
+        "low.tif",
+        [12, 8, 6],
+        Voxels::U16(b.iter().map(|&x| x as u16).collect()),
+    )
+    .unwrap();
+    let high = Volume::new(
+        "high.tif",
+        [12, 8, 6],
+        Voxels::U16(b.iter().map(|&x| x as u16 * 16).collect()),
+    )
+    .unwrap();
+    assert_eq!((low.max_value, high.max_value), (200.0, 3200.0));
+    for (v, want16) in [(&low, false), (&high, true)] {
+        let input = d.join(&v.name);
+        io::write_volume(&input, v).unwrap();
+        for (op, name) in [("mask", "_EXTRACTED"), ("delete", "_DELETED")] {
+            let o = run(&["calc", op, s(&input), s(&msk), "-o", s(&d)], &[]);
+            assert!(o.status.success(), "{}", text(&o));
+            let out = d.join(format!("{}{name}.tif", v.name));
+            let r = io::read_volume(&out, None, None).unwrap();
+            let brush = if op == "mask" {
+                fluorender::segment::extract_selection(v, &m).unwrap()
+            } else {
+                fluorender::segment::delete_selection(v, &m).unwrap()
+            };
+            assert_eq!(
+                matches!(r.voxels, Voxels::U16(_)),
+                want16,
+                "{op} of {}: {:?}",
+                v.name,
+                r.voxels.sample_type()
+            );
+            assert_eq!(r.voxels, brush.voxels, "{op} of {}", v.name);
+        }
+    }
+    // Deleting from a `_DELETED` channel keeps its name (FluoRender's type 7).
+    let del = d.join("low.tif_DELETED.tif");
+    let o = run(&["calc", "delete", s(&del), s(&msk), "-o", s(&d)], &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains(": low.tif_DELETED.tif ("),
+        "{}",
+        text(&o)
+    );
+    assert!(d.join("low.tif_DELETED.tif.tif").exists());
+    assert!(!d.join("low.tif_DELETED.tif_DELETED.tif").exists());
+}

@@ -266,7 +266,8 @@ fn extract_and_delete() {
         assert_eq!(e.raw(i), (s.volume.raw(i) * w).round());
         assert_eq!(d.raw(i), (s.volume.raw(i) * (1.0 - w)).round());
     }
-    // 8-bit source stays 8-bit; float stays float.
+    // 8-bit source stays 8-bit; 16-bit with max ≤ 255 becomes 8-bit (FluoRender's
+    // `CreateVolumeResult1`); float stays float. The same as `calc mask|delete`.
     let v8 = Volume::new("b", [2, 1, 1], Voxels::U8(vec![200, 100])).unwrap();
     let mk = Mask {
         dims: [2, 1, 1],
@@ -274,6 +275,17 @@ fn extract_and_delete() {
     };
     let e8 = extract::extract_selection(&v8, &mk).unwrap();
     assert_eq!(e8.voxels, Voxels::U8(vec![200, 0]));
+    let v16 = Volume::new("c", [2, 1, 1], Voxels::U16(vec![200, 100])).unwrap();
+    let e16 = extract::extract_selection(&v16, &mk).unwrap();
+    assert_eq!(e16.voxels, Voxels::U8(vec![200, 0]));
+    assert_eq!(
+        e16,
+        fluorender::analysis::calc::apply_mask(&v16, &mk).unwrap()
+    );
+    assert_eq!(
+        extract::delete_selection(&v16, &mk).unwrap(),
+        fluorender::analysis::calc::apply_inverted_mask(&v16, &mk).unwrap()
+    );
     let vf = Volume::new("f", [2, 1, 1], Voxels::F32(vec![0.5, 2.0])).unwrap();
     assert_eq!(
         extract::delete_selection(&vf, &mk).unwrap().voxels,
@@ -298,6 +310,7 @@ fn extract_and_delete() {
     assert_eq!(scene.channels[j].name, "two_spheres_DELETED");
     let k = extract::add_to_scene(&mut scene, j, &d, &m, true).unwrap();
     assert_eq!(k, j, "deleting from a _DELETED channel works in place");
+    assert_eq!(scene.channels[k].name, "two_spheres_DELETED");
 }
 
 #[test]
@@ -836,4 +849,76 @@ fn the_brush_sees_the_display_scaling() {
     assert!(dw > 0.7, "scaled brush missed the sphere: Dice {dw}");
     assert_eq!(leaked(&with, &s.other), 0);
     assert!(dn < 0.3, "the unscaled brush should miss: Dice {dn}");
+}
+
+/// `segment --extract/--delete` type their results as FluoRender's `CreateVolumeResult1`
+/// (16-bit if the source's max > 255, else 8-bit) and give what `calc mask|delete` give on
+/// the mask the command wrote.
+#[test]
+fn segment_extract_and_delete_are_8_or_16_bit_by_max_like_calc() {
+    let d = scratch("segment-extract-type");
+    let s = spheres();
+    let Voxels::U16(v) = &s.volume.voxels else {
+        panic!("two_spheres is 16-bit")
+    };
+    // The same spheres with max 4095 and scaled to max ≤ 255 (still 16-bit samples).
+    let mut low = Volume::new(
+        "low",
+        s.volume.dims,
+        Voxels::U16(v.iter().map(|&x| x / 16).collect()),
+    )
+    .unwrap();
+    low.spacing = s.volume.spacing;
+    assert!(s.volume.max_value > 255.0 && low.max_value <= 255.0);
+    let p = s.stroke.points[0];
+    let script = d.join("s.json");
+    std::fs::write(
+        &script,
+        format!(
+            r#"[{{"mode":"select","r1":{},"r2":{},"points":[[{},{}]],"threshold":0.3}}]"#,
+            s.stroke.r1, s.stroke.r2, p.x, p.y
+        ),
+    )
+    .unwrap();
+    for (vol, want16) in [(&s.volume, true), (&low, false)] {
+        let input = d.join(format!("{}.tif", vol.name));
+        fluorender::io::write_volume(&input, vol).unwrap();
+        let (mask, ex, del) = (d.join("m.msk"), d.join("e.tif"), d.join("x.nrrd"));
+        let o = run(
+            &[
+                "segment",
+                input.to_str().unwrap(),
+                "--size",
+                "128x128",
+                "--strokes",
+                script.to_str().unwrap(),
+                "-o",
+                mask.to_str().unwrap(),
+                "--extract",
+                ex.to_str().unwrap(),
+                "--delete",
+                del.to_str().unwrap(),
+            ],
+            &[],
+        );
+        assert!(o.status.success(), "{}", text(&o));
+        let m = fluorender::io::read_mask(&mask).unwrap();
+        assert!(m.selected() > 100, "the stroke selected {}", m.selected());
+        let src = fluorender::io::read_volume(&input, None, None).unwrap();
+        let e = fluorender::io::read_volume(&ex, None, None).unwrap();
+        let x = fluorender::io::read_volume(&del, None, None).unwrap();
+        for (r, want) in [
+            (
+                &e,
+                fluorender::analysis::calc::apply_mask(&src, &m).unwrap(),
+            ),
+            (
+                &x,
+                fluorender::analysis::calc::apply_inverted_mask(&src, &m).unwrap(),
+            ),
+        ] {
+            assert_eq!(matches!(r.voxels, Voxels::U16(_)), want16, "{}", vol.name);
+            assert_eq!(r.voxels, want.voxels, "{}", vol.name);
+        }
+    }
 }
