@@ -81,7 +81,7 @@ pub fn blob_mask(dims: [u32; 3], seed: u64) -> Vec<u8> {
     m
 }
 
-/// Order-sensitive checksum of a labelling: Σ label[i] · ((i · 2654435761) mod 2³²) mod 2⁶⁴
+/// Order-sensitive checksum of a labelling: Σ label\[i\] · ((i · 2654435761) mod 2³²) mod 2⁶⁴
 /// (the Python side computes the same).
 pub fn checksum(labels: &[u32]) -> u64 {
     labels.iter().enumerate().fold(0u64, |acc, (i, &l)| {

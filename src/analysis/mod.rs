@@ -16,7 +16,7 @@
 //! | [`rulers`] | line, polyline, protractor and locator rulers; lengths, angles, trilinear intensity profiles and their chart |
 //! | [`calc`] | add, subtract, divide, intersect, apply mask, fill holes, with FluoRender's result naming |
 //! | [`colocalize`] | colocalisation matrix, methods 0 (dot product), 1 (min value), 2 (threshold) |
-//! | [`bench`] | the components benchmark behind `fluorender bench --suite components` |
+//! | [`bench`](mod@bench) | the components benchmark behind `fluorender bench --suite components` |
 
 pub mod bench;
 pub mod calc;

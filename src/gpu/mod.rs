@@ -7,7 +7,7 @@
 //!   The `Rc` also makes all of them `!Send`: the compiler keeps GL work on the GL thread.
 //! * [`GlBackend`] picks how the context is made. `auto` means: a window when one is wanted and
 //!   a display exists, else EGL, else OSMesa.
-//! * GL errors are checked with [`gl_check!`] after each wrapper call in debug builds.
+//! * GL errors are checked with [`crate::gl_check!`] after each wrapper call in debug builds.
 #![allow(unsafe_code)]
 
 pub mod cl;

@@ -6,7 +6,7 @@
 //! * [`slicing`] — the pure geometry of slices (no GL), [`transfer`] — the shader's uniforms and
 //!   its per-sample colour in Rust, [`pool`] — brick textures under a memory budget,
 //!   [`denoise`] — noise reduction (denoise-size blend buffer, Lanczos/bicubic resampling),
-//!   [`reference`] — the CPU reference renderer the tests compare with, [`image_out`] — 8-bit
+//!   [`reference`](mod@reference) — the CPU reference renderer the tests compare with, [`image_out`] — 8-bit
 //!   output.
 
 pub mod denoise;

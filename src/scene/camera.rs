@@ -6,7 +6,7 @@
 //! view  = lookAt(eye = q·(0,0,distance), centre 0, up = q·(0,1,0)),  distance = radius / tan(aov/2) / scale
 //! ortho = (∓radius·aspect/scale, ∓radius/scale, −far/100, far);  persp = perspective(aov, aspect, near, far)
 //! ```
-//! `model` maps unit volume coordinates ([0,1]³, the texture box) to world (physical) units.
+//! `model` maps unit volume coordinates (\[0,1\]³, the texture box) to world (physical) units.
 //! `scaling` is the channel's display scaling (project key `scaling`); every caller — renderer,
 //! CPU reference, brush, `--json` matrices — goes through [`Camera::model`] (or
 //! [`Camera::channel_model`]) so they agree on it.

@@ -4,7 +4,7 @@
 
 use super::VoxelBox;
 
-/// An axis-aligned box in unit volume coordinates ([0,1]³ = the whole volume).
+/// An axis-aligned box in unit volume coordinates (\[0,1\]³ = the whole volume).
 #[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize)]
 pub struct UnitBox {
     /// Minimum corner.

@@ -41,7 +41,7 @@
 //! # Backends
 //!
 //! Every built-in has an OpenCL kernel (`opencl/filters/`) and a Rust one ([`rust`]); which
-//! runs by default was measured ([`BuiltinFilter::default_backend`], [`bench`]). User kernels
+//! runs by default was measured ([`BuiltinFilter::default_backend`], [`bench`](mod@bench)). User kernels
 //! run only on OpenCL.
 
 pub mod bench;
