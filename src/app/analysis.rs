@@ -10,6 +10,8 @@ use super::{AppCommand, AppState, CommandOutcome};
 use crate::analysis::components::{components, ComponentOptions, Connectivity, Threshold};
 use crate::analysis::rulers::{self, ProfileSample, Ruler, RulerKind, RulerMeasurement, RulerSet};
 use crate::analysis::stats::{self, ComponentStats, StatsOptions};
+use crate::project::rulers::mode;
+use crate::project::ProjectRuler;
 use crate::scene::ColorMode;
 use crate::volume::{LabelVolume, Mask, Volume};
 use anyhow::{bail, Context as _};
@@ -98,6 +100,11 @@ pub struct PlacedRuler {
     pub measurement: RulerMeasurement,
     /// Intensity profile at 1-voxel steps (empty for a locator).
     pub profile: Vec<ProfileSample>,
+    /// The channel's voxel spacing when it was placed (world point = voxel point × spacing).
+    pub spacing: [f64; 3],
+    /// The ruler as a project gave it (its FluoRender fields, branches and time points are
+    /// written back as they were); `None` for one placed here.
+    pub project: Option<ProjectRuler>,
 }
 
 /// A ruler being placed.
@@ -118,6 +125,9 @@ pub struct RulerState {
     pub list: Vec<PlacedRuler>,
     /// The one being placed.
     pub pending: Option<PendingRuler>,
+    /// Rulers of the opened project that could not be placed (no channel, no points): written
+    /// back on save as they were.
+    pub kept: Vec<ProjectRuler>,
     /// The channel whose voxels the last pick read (index, name, volume).
     cache: Option<(usize, String, Arc<Volume>)>,
     made: usize,
@@ -451,12 +461,8 @@ fn finish_ruler(s: &mut AppState) -> anyhow::Result<CommandOutcome> {
         kind: p.kind,
         points: p.points,
     };
-    let measurement = rulers::measure(&vol, &ruler, ruler.points.clone());
-    let profile = if ruler.points.len() >= 2 {
-        rulers::profile(&vol, &ruler.points)
-    } else {
-        Vec::new()
-    };
+    let placed = place(p.channel, &vol, ruler, None);
+    let (ruler, measurement) = (&placed.ruler, &placed.measurement);
     let text = format!(
         "{} ({:?}): length {:.4}{}",
         ruler.name,
@@ -467,13 +473,118 @@ fn finish_ruler(s: &mut AppState) -> anyhow::Result<CommandOutcome> {
             .map(|a| format!(", angle {a:.2}°"))
             .unwrap_or_default()
     );
-    s.rulers.list.push(PlacedRuler {
-        channel: p.channel,
+    s.rulers.list.push(placed);
+    Ok(CommandOutcome::text(text))
+}
+
+/// A ruler on channel `c` (voxels `vol`), measured.
+fn place(c: usize, vol: &Volume, ruler: Ruler, project: Option<ProjectRuler>) -> PlacedRuler {
+    let measurement = rulers::measure(vol, &ruler, ruler.points.clone());
+    let profile = if ruler.points.len() >= 2 {
+        rulers::profile(vol, &ruler.points)
+    } else {
+        Vec::new()
+    };
+    PlacedRuler {
+        channel: c,
         ruler,
         measurement,
         profile,
-    });
-    Ok(CommandOutcome::text(text))
+        spacing: vol.spacing,
+        project,
+    }
+}
+
+/// The ruler kind that shows a FluoRender ruler of `mode` with `n` points (probes are lines,
+/// ellipses polylines through their 4 points; a count that does not fit the mode picks by count).
+fn kind_of(mode: i64, n: usize) -> Option<RulerKind> {
+    let k = match mode {
+        mode::LINE | mode::PROBE if n == 2 => RulerKind::Line,
+        mode::LOCATOR if n == 1 => RulerKind::Locator,
+        mode::PROTRACTOR if n == 3 => RulerKind::Protractor,
+        _ => match n {
+            0 => return None,
+            1 => RulerKind::Locator,
+            2 if mode != mode::POLYLINE => RulerKind::Line,
+            _ => RulerKind::Polyline,
+        },
+    };
+    Some(k)
+}
+
+/// FluoRender's `RulerMode` id for a ruler placed here.
+fn mode_of(kind: RulerKind) -> i64 {
+    match kind {
+        RulerKind::Line => mode::LINE,
+        RulerKind::Polyline => mode::POLYLINE,
+        RulerKind::Locator => mode::LOCATOR,
+        RulerKind::Protractor => mode::PROTRACTOR,
+    }
+}
+
+fn nonzero(s: f64) -> f64 {
+    if s > 0.0 && s.is_finite() {
+        s
+    } else {
+        1.0
+    }
+}
+
+/// Places the rulers of an opened project on channel 0 (FluoRender's rulers belong to the
+/// view; their world points are voxel points × the channel's spacing). Rulers without points,
+/// or a scene without channels, keep them for the next save. Returns how many were placed.
+pub(super) fn place_project_rulers(s: &mut AppState, list: Vec<ProjectRuler>) -> usize {
+    let mut n = 0;
+    for pr in list {
+        let pts = pr.points();
+        let kind = kind_of(pr.mode, pts.len());
+        let (Some(kind), false) = (kind, s.scene.channels.is_empty()) else {
+            s.rulers.kept.push(pr);
+            continue;
+        };
+        let vol = channel_volume(s, 0);
+        let sp = vol.spacing;
+        let points = pts
+            .iter()
+            .map(|p| [0, 1, 2].map(|a| p[a] / nonzero(sp[a])))
+            .collect();
+        s.rulers.made += 1;
+        let ruler = Ruler {
+            name: if pr.name.is_empty() {
+                format!("ruler{}", s.rulers.made)
+            } else {
+                pr.name.clone()
+            },
+            kind,
+            points,
+        };
+        let placed = place(0, &vol, ruler, Some(pr));
+        s.rulers.list.push(placed);
+        n += 1;
+    }
+    n
+}
+
+/// The rulers to save in a project: those placed (world points = voxel points × spacing),
+/// then those kept from the opened project.
+pub fn project_rulers(s: &AppState) -> Vec<ProjectRuler> {
+    s.rulers
+        .list
+        .iter()
+        .map(|r| match &r.project {
+            Some(p) => p.clone(),
+            None => {
+                let pts: Vec<[f64; 3]> = r
+                    .ruler
+                    .points
+                    .iter()
+                    .map(|p| [0, 1, 2].map(|a| p[a] * r.spacing[a]))
+                    .collect();
+                ProjectRuler::new(r.ruler.name.clone(), mode_of(r.ruler.kind), &pts)
+            }
+        })
+        .chain(s.rulers.kept.iter().cloned())
+        .collect()
 }
 
 /// The rulers as text: tab-separated, or comma-separated for `.csv`.

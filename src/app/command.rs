@@ -307,7 +307,9 @@ pub enum AppCommand {
 }
 
 impl AppCommand {
-    /// Whether the command only looks (screenshots, saving) and leaves the scene as it was.
+    /// Whether the command needs no redraw: it only looks (screenshots, saving) or changes
+    /// what is drawn over the view (rulers), and leaves the rendered scene as it was. Whether
+    /// it changes what a save would write is [`Self::keeps_project`].
     pub fn keeps_scene(&self) -> bool {
         matches!(
             self,
@@ -329,6 +331,19 @@ impl AppCommand {
                 | AppCommand::DeleteRuler { .. }
                 | AppCommand::ExportRulers { .. }
         )
+    }
+
+    /// Whether the command changes nothing the user would lose by closing without saving
+    /// (`AppState::modified` stays as it was): [`Self::keeps_scene`] less the ruler edits,
+    /// which projects save.
+    pub fn keeps_project(&self) -> bool {
+        self.keeps_scene()
+            && !matches!(
+                self,
+                AppCommand::AddRulerPoint { .. }
+                    | AppCommand::FinishRuler
+                    | AppCommand::DeleteRuler { .. }
+            )
     }
 }
 

@@ -222,11 +222,18 @@ impl AppState {
                     }
                     let missing = loaded.missing.len();
                     s.replace_scene(loaded.scene);
+                    let rulers = std::mem::take(&mut p.view.rulers);
+                    let placed = super::analysis::place_project_rulers(s, rulers);
                     s.remember_project(p, loaded.channel_of_volume);
                     Ok(CommandOutcome::text(format!(
-                        "opened {} ({} channels{})",
+                        "opened {} ({} channels{}{})",
                         path.display(),
                         s.scene.channels.len(),
+                        if placed > 0 {
+                            format!(", {placed} ruler(s)")
+                        } else {
+                            String::new()
+                        },
                         if missing > 0 {
                             format!(", {missing} volume(s) not found: see the log")
                         } else {
@@ -346,7 +353,7 @@ impl AppState {
             return apply(self);
         }
         let outcome = self.apply_now(cmd, gpu, assets, renderer)?;
-        if !cmd.keeps_scene() {
+        if !cmd.keeps_project() {
             self.modified = true;
         }
         Ok(outcome)
@@ -885,5 +892,39 @@ mod tests {
             },
         )
         .is_err());
+    }
+
+    #[test]
+    fn ruler_edits_are_unsaved_changes_but_need_no_redraw() {
+        use crate::analysis::rulers::RulerKind;
+        let vol =
+            crate::volume::Volume::new("v", [8, 8, 8], crate::volume::Voxels::U8(vec![100; 512]))
+                .unwrap();
+        let ch = crate::scene::SceneChannel {
+            name: "v".into(),
+            source: Arc::new(vol),
+            settings: crate::scene::ChannelSettings::with_color([1.0; 3]),
+        };
+        let mut s = AppState::new(Scene::new(vec![ch]), [32, 32]);
+        let add = AppCommand::AddRulerPoint {
+            x: 16.0,
+            y: 16.0,
+            kind: RulerKind::Locator,
+            pick: Default::default(),
+        };
+        assert!(add.keeps_scene() && !add.keeps_project());
+        assert!(AppCommand::FinishRuler.keeps_scene());
+        assert!(!AppCommand::FinishRuler.keeps_project());
+        assert!(AppCommand::ExportRulers {
+            path: "r.tsv".into()
+        }
+        .keeps_project());
+        assert!(!s.modified);
+        apply(&mut s, add).unwrap();
+        assert_eq!(s.rulers.list.len(), 1);
+        assert!(s.modified);
+        s.modified = false;
+        apply(&mut s, AppCommand::DeleteRuler { index: 0 }).unwrap();
+        assert!(s.modified);
     }
 }

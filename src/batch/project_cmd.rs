@@ -55,6 +55,17 @@ pub fn describe(p: &Project) -> Value {
             }),
         })
         .collect();
+    let rulers: Vec<Value> = p
+        .view
+        .rulers
+        .iter()
+        .map(|r| {
+            json!({
+                "name": r.name, "type": r.mode, "points": r.points(),
+                "branches": r.branches.len(), "length": project::rulers::length(r),
+            })
+        })
+        .collect();
     json!({
         "path": p.file.display().to_string(),
         "ok": true,
@@ -64,6 +75,7 @@ pub fn describe(p: &Project) -> Value {
         "settings": p.settings,
         "volumes": volumes,
         "layers": layers,
+        "rulers": rulers,
         "view": {
             "mix": p.view.mix,
             "background": p.view.background,
@@ -98,6 +110,15 @@ fn text(d: &Value) -> String {
             v["name"].as_str().unwrap_or(""),
             v["path"].as_str().unwrap_or(""),
             v["resolved"].as_str().unwrap_or("NOT FOUND"),
+        );
+    }
+    for r in d["rulers"].as_array().into_iter().flatten() {
+        s += &format!(
+            "  ruler {:?} (type {}): {} point(s), length {} (world units)\n",
+            r["name"].as_str().unwrap_or(""),
+            r["type"],
+            r["points"].as_array().map_or(0, Vec::len),
+            r["length"],
         );
     }
     for w in d["warnings"].as_array().into_iter().flatten() {

@@ -143,6 +143,7 @@ impl Project {
             overlays: Default::default(),
             zero_quat: None,
             camera_given: true,
+            rulers: Vec::new(),
         };
         Project {
             file: PathBuf::new(),
@@ -192,11 +193,12 @@ fn file_stem(name: &str) -> String {
 /// project. With `base` (the project the scene was opened from, and its `channel_of_volume`),
 /// what the scene does not hold is kept: unknown keys, settings, overlays, each volume's file
 /// fields (unless its voxels were written anew), and volumes whose data was missing; channels
-/// added since are appended. `progress(fraction, message)` is
-/// called per channel written.
+/// added since are appended. `rulers` replace the base's (points in world coordinates).
+/// `progress(fraction, message)` is called per channel written.
 pub fn save_scene(
     scene: &Scene,
     data: &[Option<DataFile>],
+    rulers: &[super::ProjectRuler],
     base: Option<(&Project, &[Option<usize>])>,
     file: &Path,
     progress: &dyn Fn(f64, String),
@@ -265,6 +267,7 @@ pub fn save_scene(
         Some((b, map)) => merge(b, map, fresh, &from_base),
     };
     project.file = file.to_path_buf();
+    project.view.rulers = rulers.to_vec();
     project
         .save(file)
         .with_context(|| format!("cannot save {}", file.display()))?;

@@ -17,6 +17,7 @@
 mod from_scene;
 pub mod model;
 pub mod paths;
+pub mod rulers;
 pub mod tree;
 
 pub use from_scene::{save_scene, DataFile, SavedProject};
@@ -24,6 +25,7 @@ pub use model::{
     Layer, Project, ProjectGroup, ProjectSettings, ProjectView, ProjectVolume, ScaleBar,
     ViewOverlays,
 };
+pub use rulers::{ProjectRuler, RulerPoint};
 pub use tree::{Container, Tree};
 
 use crate::scene::{Group, MixMode, Scene, SceneChannel, ToneMap};

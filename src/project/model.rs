@@ -290,6 +290,8 @@ pub struct ProjectView {
     /// Whether the file gave the scene radius or rotation centre; when neither, the scene's
     /// camera is fitted to the first volume (FluoRender's `InitView`).
     pub camera_given: bool,
+    /// Rulers (`[views/0/rulers]`), points in world (physical) coordinates.
+    pub rulers: Vec<super::rulers::ProjectRuler>,
 }
 
 impl Default for ProjectView {
@@ -305,6 +307,7 @@ impl Default for ProjectView {
             overlays: ViewOverlays::default(),
             zero_quat: None,
             camera_given: false,
+            rulers: Vec::new(),
         }
     }
 }
@@ -334,14 +337,14 @@ pub struct Project {
 }
 
 /// Key lookups that remember what was consumed.
-struct Reader<'a> {
-    tree: &'a Tree,
-    used: HashSet<(String, String)>,
+pub(super) struct Reader<'a> {
+    pub(super) tree: &'a Tree,
+    pub(super) used: HashSet<(String, String)>,
     warnings: Vec<String>,
 }
 
 impl<'a> Reader<'a> {
-    fn raw(&mut self, sec: &str, key: &str) -> Option<&'a str> {
+    pub(super) fn raw(&mut self, sec: &str, key: &str) -> Option<&'a str> {
         let (p, k) = (normalize_path(sec), normalize(key));
         let v = self.tree.get_normalized(&p, &k)?;
         self.used.insert((p, k));
@@ -363,19 +366,19 @@ impl<'a> Reader<'a> {
         }
         r
     }
-    fn f64(&mut self, sec: &str, key: &str) -> Option<f64> {
+    pub(super) fn f64(&mut self, sec: &str, key: &str) -> Option<f64> {
         self.typed(sec, key, "a number", parse_f64)
     }
-    fn i64(&mut self, sec: &str, key: &str) -> Option<i64> {
+    pub(super) fn i64(&mut self, sec: &str, key: &str) -> Option<i64> {
         self.typed(sec, key, "an integer", parse_i64)
     }
-    fn bool(&mut self, sec: &str, key: &str) -> Option<bool> {
+    pub(super) fn bool(&mut self, sec: &str, key: &str) -> Option<bool> {
         self.typed(sec, key, "0 or 1", parse_bool)
     }
-    fn vec3(&mut self, sec: &str, key: &str) -> Option<[f64; 3]> {
+    pub(super) fn vec3(&mut self, sec: &str, key: &str) -> Option<[f64; 3]> {
         self.typed(sec, key, "three numbers", parse_vec3)
     }
-    fn string(&mut self, sec: &str, key: &str) -> Option<String> {
+    pub(super) fn string(&mut self, sec: &str, key: &str) -> Option<String> {
         self.raw(sec, key).map(str::to_string)
     }
     fn tone(&mut self, sec: &str, dflt: ToneMap) -> ToneMap {
@@ -385,7 +388,7 @@ impl<'a> Reader<'a> {
             hdr: self.vec3(sec, "hdr").unwrap_or(dflt.hdr),
         }
     }
-    fn count(&mut self, sec: &str, cap: usize) -> usize {
+    pub(super) fn count(&mut self, sec: &str, cap: usize) -> usize {
         let n = self.i64(sec, "num").unwrap_or(0).max(0) as usize;
         if n > cap {
             self.warnings
@@ -531,6 +534,8 @@ impl Project {
             // what is not mapped there is dropped (a warning said so).
             if (s.entries.is_empty() && !s.path.is_empty())
                 || (dropped_layers && s.path.starts_with("views/_0/layers/"))
+                // Ruler sections keep their unknown keys with the ruler (renumbered on save).
+                || s.path.starts_with("views/_0/rulers/")
                 || (!absent.is_empty() && s.path.starts_with("data/volume/"))
             {
                 continue;
@@ -1093,7 +1098,10 @@ fn read_view(r: &mut Reader, ver: Version, volumes: &[ProjectVolume]) -> (Projec
         camera_mode: cam_mode.or(free).unwrap_or(0),
         pin_rotation_center: r.bool(p, "pin_rot_center").unwrap_or(false),
     };
+    let head = ver.major > 2 || (ver.major == 2 && ver.minor >= 34.0);
+    let rulers = super::rulers::read_rulers(r, head);
     let view = ProjectView {
+        rulers,
         camera_given: radius.is_some() || center.is_some(),
         zero_quat,
         overlays,
@@ -1186,4 +1194,5 @@ fn write_view(t: &mut Tree, v: &ProjectView) {
     t.set(p, "cam mode", o.camera_mode.to_string());
     t.set(p, "free", o.camera_mode.to_string());
     t.set(p, "pin_rot_center", b(o.pin_rotation_center));
+    super::rulers::write_rulers(t, &v.rulers);
 }

@@ -330,6 +330,128 @@ fn a_ruler_clicked_on_a_rod_measures_its_length() {
     }
 }
 
+/// The rows of an exported rulers table: (name, kind, length, points as numbers).
+fn ruler_rows(path: &Path) -> Vec<(String, String, f64, Vec<f64>)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split('\t').collect();
+            let pts = c[6]
+                .split(|ch: char| ch == ';' || ch.is_whitespace())
+                .filter(|x| !x.is_empty())
+                .map(|x| x.parse().unwrap())
+                .collect();
+            (c[0].into(), c[1].into(), c[3].parse().unwrap(), pts)
+        })
+        .collect()
+}
+
+#[test]
+fn rulers_are_saved_in_the_project_and_opened_again() {
+    let d = scratch("app_analysis_ruler_project");
+    let input = d.join("rod.tif");
+    let vol = rod();
+    io::write_volume(&input, &vol).unwrap();
+    let size = [220u32, 180];
+    let mut cam = Camera::fit(vol.dims, vol.spacing);
+    cam.orbit(25.0, 15.0);
+    let m = cam.pixel_from_voxel(vol.dims, vol.spacing, [1.0; 3], size[0], size[1]);
+    let click = |x: f64, kind: &str| {
+        let p = m * DVec4::new(x + 0.5, 20.5, 15.5, 1.0);
+        json!({ "action": "add-ruler-point", "x": p.x / p.w, "y": p.y / p.w, "kind": kind })
+    };
+    let (project, before, after) = (d.join("p.vrp"), d.join("a.tsv"), d.join("b.tsv"));
+    script(
+        &d,
+        size,
+        json!([
+            { "action": "load", "paths": [input] },
+            { "action": "orbit", "dx": 25, "dy": 15 },
+            click(10.0, "line"),
+            click(50.0, "line"),
+            click(10.0, "polyline"),
+            click(30.0, "polyline"),
+            click(50.0, "polyline"),
+            { "action": "finish-ruler" },
+            { "action": "export-rulers", "path": before },
+            { "action": "save-project", "path": project }
+        ]),
+    );
+    let xml = std::fs::read_to_string(&project).unwrap();
+    assert!(
+        xml.contains("<rulers>") && xml.contains("<branches0>"),
+        "{xml}"
+    );
+    let log = script(
+        &d,
+        size,
+        json!([
+            { "action": "open-project", "path": project },
+            { "action": "export-rulers", "path": after }
+        ]),
+    );
+    assert!(
+        log[0]["description"]
+            .as_str()
+            .unwrap()
+            .contains("2 ruler(s)"),
+        "{}",
+        log[0]
+    );
+    let (a, b) = (ruler_rows(&before), ruler_rows(&after));
+    assert_eq!(a.len(), 2);
+    assert_eq!(a.len(), b.len());
+    for (ra, rb) in a.iter().zip(&b) {
+        assert_eq!((&ra.0, &ra.1), (&rb.0, &rb.1));
+        assert!((ra.2 - rb.2).abs() < 1e-9, "{ra:?} vs {rb:?}");
+        assert_eq!(ra.3.len(), rb.3.len());
+        for (x, y) in ra.3.iter().zip(&rb.3) {
+            assert!((x - y).abs() < 1e-9, "{ra:?} vs {rb:?}");
+        }
+    }
+
+    // A project as FluoRender 2.34 writes it (`Project::SaveRulerList`): world coordinates
+    // (voxel × spacing 0.5 × 0.5 × 2), a line from x = 10 to 50 voxels on the rod.
+    let start = xml.find("<rulers>").unwrap();
+    let end = xml.find("</rulers>").unwrap() + "</rulers>".len();
+    let fluo = format!(
+        "{}{}{}",
+        &xml[..start],
+        "<rulers><num>1</num><_0><name>Ruler 1</name><group>0</group><type>1</type>\
+<display>1</display><transient>1</transient><time>0</time><info_names></info_names>\
+<info_values></info_values><use_color>0</use_color><color>[1;1;1]</color><interp>0</interp>\
+<num>1</num><branches><num>1</num></branches><branches0><num>2</num><time_point>1</time_point>\
+<point0><num>1</num><locked>0</locked><id>1</id><tp0_time>0</tp0_time><tp0_pos>[5;10;30]</tp0_pos></point0>\
+<point1><num>1</num><locked>0</locked><id>2</id><tp0_time>0</tp0_time><tp0_pos>[25;10;30]</tp0_pos></point1>\
+</branches0></_0></rulers>",
+        &xml[end..]
+    );
+    let (fluo_vrp, fluo_tsv) = (d.join("fluo.vrp"), d.join("fluo.tsv"));
+    std::fs::write(&fluo_vrp, fluo).unwrap();
+    script(
+        &d,
+        size,
+        json!([
+            { "action": "open-project", "path": fluo_vrp },
+            { "action": "export-rulers", "path": fluo_tsv }
+        ]),
+    );
+    let r = ruler_rows(&fluo_tsv);
+    assert_eq!(r.len(), 1);
+    assert_eq!((r[0].0.as_str(), r[0].1.as_str()), ("Ruler 1", "line"));
+    assert!((r[0].2 - 20.0).abs() < 1e-9, "{r:?}");
+    assert_eq!(r[0].3, vec![10.0, 20.0, 15.0, 50.0, 20.0, 15.0]);
+    let o = run(&["project-info", s(&fluo_vrp)], &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("ruler \"Ruler 1\" (type 1): 2 point(s), length 20"),
+        "{}",
+        text(&o)
+    );
+}
+
 #[test]
 fn a_click_beside_the_volume_is_an_error_and_finish_needs_points() {
     let d = scratch("app_analysis_ruler_errors");

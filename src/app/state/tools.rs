@@ -222,12 +222,14 @@ impl AppState {
     fn prepare_save(&self, path: PathBuf) -> Work {
         let scene = self.scene.clone();
         let data = self.data_files();
+        let rulers = super::super::analysis::project_rulers(self);
         let base = self.project.clone();
         Box::new(move |ctx: &JobCtx| {
             ctx.progress(0.0, format!("saving {}", path.display()));
             let saved = crate::project::save_scene(
                 &scene,
                 &data,
+                &rulers,
                 base.as_ref()
                     .map(|b| (&b.project, b.channel_of_volume.as_slice())),
                 &path,
