@@ -41,6 +41,25 @@ pub fn denoise_size(w: u32, h: u32, zoom_data: f64) -> [u32; 2] {
     ]
 }
 
+/// The interactive blend buffer's scale, `clamp(1/zoom_data, 0.1, 1)` (FluoRender
+/// `VolumeRenderer::resize`, `gstRBBlendInteractive`).
+pub fn interactive_scale(zoom_data: f64) -> f64 {
+    if zoom_data.is_finite() && zoom_data > 0.0 {
+        (1.0 / zoom_data).clamp(0.1, 1.0)
+    } else {
+        1.0
+    }
+}
+
+/// The interactive blend buffer size for a `w`×`h` view (rounded, at least 1).
+pub fn interactive_size(w: u32, h: u32, zoom_data: f64) -> [u32; 2] {
+    let sf = interactive_scale(zoom_data);
+    [
+        ((w as f64 * sf).round() as u32).max(1),
+        ((h as f64 * sf).round() as u32).max(1),
+    ]
+}
+
 /// The filter's zoom (`zoom_data_clamp` of `draw_volume`).
 pub fn filter_zoom(zoom_data: f64, perspective: bool) -> f64 {
     if perspective {

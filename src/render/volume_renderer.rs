@@ -27,8 +27,10 @@
 //! composited correctly and the final frame equals an unbudgeted one.
 //!
 //! Deliberate differences from FluoRender (kept small, stated here): without noise reduction
-//! slices are drawn straight into the full-size channel buffer (FluoRender's quality blend
-//! buffer at `clamp(1/zoom_data, 0.5, 2)` and the interactive one are not used). With noise
+//! and outside interaction, slices are drawn straight into the full-size channel buffer
+//! (FluoRender's quality blend buffer at `clamp(1/zoom_data, 0.5, 2)` is not used). While the
+//! camera moves they go to the interactive blend buffer, the view × `clamp(1/zoom_data, 0.1,
+//! 1)`, read back bilinearly (`gstRBBlendInteractive`). With noise
 //! reduction ([`super::denoise`]) a unit's slices go to a blend buffer at the denoise size and
 //! the Lanczos/bicubic filter resamples it into the channel buffer before shadows and
 //! compositing, as FluoRender's `draw_volume` does.
@@ -884,18 +886,28 @@ impl VolumeRenderer {
         }
     }
 
-    /// With noise reduction on channel `c`: its blend buffer size and filter zoom.
-    fn noise_reduction(&self, scene: &Scene, c: usize) -> Option<([u32; 2], f64)> {
+    /// The blend buffer channel `c` draws into, when not the channel buffer: its size, and the
+    /// Lanczos filter's zoom (noise reduction) or `None` (the interactive buffer, bilinear).
+    fn noise_reduction(&self, scene: &Scene, c: usize) -> Option<([u32; 2], Option<f64>)> {
         let ch = &scene.channels[c];
-        if !ch.settings.noise_reduction {
-            return None;
-        }
         let [w, h] = self.size;
         let zd = denoise::zoom_data(scene, ch, h);
-        Some((
-            denoise::denoise_size(w, h, zd),
-            denoise::filter_zoom(zd, scene.camera.perspective),
-        ))
+        if ch.settings.noise_reduction {
+            return Some((
+                denoise::denoise_size(w, h, zd),
+                Some(denoise::filter_zoom(zd, scene.camera.perspective)),
+            ));
+        }
+        if self.settings.interactive {
+            // FluoRender's interactive blend buffer (`gstRBBlendInteractive`): the view ×
+            // clamp(1/zoom_data, 0.1, 1) while the camera moves, drawn into the channel buffer
+            // with a linear lookup.
+            let size = denoise::interactive_size(w, h, zd);
+            if size != [w, h] {
+                return Some((size, None));
+            }
+        }
+        None
     }
 
     fn ensure_blend(&mut self, gpu: &GpuContext, size: [u32; 2]) -> Result<(), GpuError> {
@@ -1205,9 +1217,21 @@ impl VolumeRenderer {
         };
         let tone = scene.channels[c].settings.tone;
         let (u, _) = self.uniforms(scene, c);
-        if let (Some((_, zoom)), Some(blend)) = (self.noise_reduction(scene, c), &self.blend) {
-            // Resample the denoise-size blend buffer into the channel buffer (§2.14).
-            self.denoise.apply(gpu, &blend.color, &self.chan, zoom);
+        if let (Some((_, filter)), Some(blend)) = (self.noise_reduction(scene, c), &self.blend) {
+            match filter {
+                // Resample the denoise-size blend buffer into the channel buffer (§2.14).
+                Some(zoom) => self.denoise.apply(gpu, &blend.color, &self.chan, zoom),
+                // The interactive blend buffer: a bilinear lookup.
+                None => {
+                    self.chan.bind();
+                    gpu.set_blend(None);
+                    blend.color.set_linear(true);
+                    self.copy.use_program();
+                    self.copy.set_i32("tex0", 0);
+                    blend.color.bind(0);
+                    self.quad.draw(glow::TRIANGLES, 0, 3);
+                }
+            }
         }
         if matches!(unit.kind, UnitKind::Single(_)) && scene.channels[c].settings.shadow {
             self.apply_shadow(gpu, scene, c);

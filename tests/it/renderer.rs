@@ -1196,3 +1196,54 @@ fn a_channel_whose_voxels_are_replaced_is_drawn_anew() {
     r.render(&gpu, &c).unwrap();
     assert_eq!(r.base().read_rgba_f32(), fresh_c);
 }
+
+#[test]
+fn interactive_frames_draw_into_a_smaller_blend_buffer() {
+    let Some(gpu) = headless_gpu(GlBackend::Egl) else {
+        return;
+    };
+    let scene = two_channel_scene();
+    let zd = fluorender::render::denoise::zoom_data(&scene, &scene.channels[0], H);
+    let sf = fluorender::render::denoise::interactive_scale(zd);
+    assert!(
+        sf < 0.9,
+        "this view is zoomed in (zoom_data {zd}), so the buffer is smaller"
+    );
+    let run = |interactive: bool| {
+        let mut r = VolumeRenderer::new(
+            &gpu,
+            &disk_assets(),
+            W,
+            H,
+            RendererSettings {
+                interactive,
+                ..settings(8)
+            },
+        )
+        .unwrap();
+        let st = r.render(&gpu, &scene).unwrap();
+        (st.fragments, r.base().read_rgba_f32())
+    };
+    let (f_full, full) = run(false);
+    let (f_int, int) = run(true);
+    // Half the sample rate and sf² of the pixels.
+    let want = f_full as f64 * 0.5 * sf * sf;
+    assert!(
+        (f_int as f64) < want * 1.35 && (f_int as f64) > want * 0.65,
+        "interactive fragments {f_int}, full {f_full}, expected about {want:.0} (sf {sf:.2})"
+    );
+    // The same picture, coarser: every lit pixel of the full frame is lit, the mean change small.
+    let (lit_full, lit_int) = (lit(&full), lit(&int));
+    assert!(
+        (lit_int as f64) > 0.8 * lit_full as f64,
+        "{lit_int} vs {lit_full} lit pixels"
+    );
+    let mean = full
+        .iter()
+        .zip(&int)
+        .map(|(a, b)| (a - b).abs() as f64)
+        .sum::<f64>()
+        / full.len() as f64;
+    assert!(mean < 0.03, "mean change {mean}");
+    assert_ne!(full, int, "the interactive frame is not the full one");
+}
