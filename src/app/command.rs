@@ -185,6 +185,33 @@ pub enum AppCommand {
         #[serde(default = "yes")]
         minimized: bool,
     },
+    /// Drag the mouse over the render view from `from` to `to` (view pixels) with `button`
+    /// held, over `steps` frames, as a person would (desktop only): left rotates (or paints
+    /// with the brush on), right or middle pans.
+    Drag {
+        /// Start, view pixels.
+        from: [f64; 2],
+        /// End, view pixels.
+        to: [f64; 2],
+        /// `left`, `right` or `middle` (default left).
+        #[serde(default = "default_button")]
+        button: String,
+        /// Frames the move takes (default 10).
+        #[serde(default = "default_steps")]
+        steps: u32,
+    },
+    /// Press and release a key (desktop only): a letter, a digit, `escape`, `enter` or `f12`,
+    /// optionally with Ctrl and Shift.
+    Key {
+        /// The key.
+        key: String,
+        /// Ctrl held.
+        #[serde(default)]
+        ctrl: bool,
+        /// Shift held.
+        #[serde(default)]
+        shift: bool,
+    },
     /// Quit, as File > Quit does: at once when nothing changed since the last load or save,
     /// else after asking (desktop only).
     Quit,
@@ -322,6 +349,8 @@ impl AppCommand {
                 | AppCommand::ResizeWindow { .. }
                 | AppCommand::MinimizeWindow { .. }
                 | AppCommand::Quit
+                | AppCommand::Drag { .. }
+                | AppCommand::Key { .. }
                 | AppCommand::SaveProject { .. }
                 | AppCommand::ExportMovie { .. }
                 | AppCommand::ExportComponents { .. }
@@ -368,6 +397,12 @@ fn default_frames() -> u32 {
 }
 fn default_degrees() -> f64 {
     360.0
+}
+fn default_button() -> String {
+    "left".into()
+}
+fn default_steps() -> u32 {
+    10
 }
 fn yes() -> bool {
     true

@@ -72,6 +72,77 @@ impl Drop for Gfx {
     }
 }
 
+/// One input event a script feeds to imgui, as the window system would.
+#[derive(Clone, Copy, Debug)]
+enum Synthetic {
+    /// The mouse moved to this window position.
+    Pos([f32; 2]),
+    /// A mouse button went down (true) or up.
+    Button(imgui::MouseButton, bool),
+    /// A key went down (true) or up, with Ctrl and Shift.
+    Key(imgui::Key, bool, bool, bool),
+}
+
+/// The imgui key of a script's key name.
+fn key_of(name: &str) -> Option<imgui::Key> {
+    use imgui::Key as K;
+    let n = name.to_ascii_lowercase();
+    Some(match n.as_str() {
+        "escape" | "esc" => K::Escape,
+        "enter" | "return" => K::Enter,
+        "f12" => K::F12,
+        _ if n.len() == 1 => {
+            let c = n.as_bytes()[0];
+            let letters = [
+                K::A,
+                K::B,
+                K::C,
+                K::D,
+                K::E,
+                K::F,
+                K::G,
+                K::H,
+                K::I,
+                K::J,
+                K::K,
+                K::L,
+                K::M,
+                K::N,
+                K::O,
+                K::P,
+                K::Q,
+                K::R,
+                K::S,
+                K::T,
+                K::U,
+                K::V,
+                K::W,
+                K::X,
+                K::Y,
+                K::Z,
+            ];
+            let digits = [
+                K::Alpha0,
+                K::Alpha1,
+                K::Alpha2,
+                K::Alpha3,
+                K::Alpha4,
+                K::Alpha5,
+                K::Alpha6,
+                K::Alpha7,
+                K::Alpha8,
+                K::Alpha9,
+            ];
+            match c {
+                b'a'..=b'z' => letters[(c - b'a') as usize],
+                b'0'..=b'9' => digits[(c - b'0') as usize],
+                _ => return None,
+            }
+        }
+        _ => return None,
+    })
+}
+
 /// Timing of UI frames, for the exit summary.
 #[derive(Default)]
 struct FrameTimes {
@@ -148,6 +219,10 @@ struct Core<'a> {
     movie: Option<MovieRecorder>,
     /// Bricks, drawing ms and UI frames of the volume frame in progress (or last completed).
     frame_sum: (usize, f64, usize),
+    /// Synthetic input from `drag` / `key` script actions, one event per frame.
+    synthetic: VecDeque<Synthetic>,
+    /// The layout of the last frame (where the view is in the window).
+    layout: Option<Layout>,
     gfx: Option<Gfx>,
 }
 
@@ -197,6 +272,8 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         shot: None,
         movie: None,
         frame_sum: (0, 0.0, 0),
+        synthetic: VecDeque::new(),
+        layout: None,
         gfx: None,
         opts,
     };
@@ -270,6 +347,54 @@ impl Core<'_> {
             }
             AppCommand::Quit => {
                 self.ui_state.desktop.push(DesktopAction::Quit);
+                return;
+            }
+            AppCommand::Drag {
+                from,
+                to,
+                button,
+                steps,
+            } => {
+                let b = match button.as_str() {
+                    "left" => imgui::MouseButton::Left,
+                    "right" => imgui::MouseButton::Right,
+                    "middle" => imgui::MouseButton::Middle,
+                    other => {
+                        self.fail(
+                            "drag",
+                            anyhow::anyhow!("button {other:?} is not left, right or middle"),
+                        );
+                        return;
+                    }
+                };
+                let origin = self.layout.map(|l| l.view.0).unwrap_or([0.0, 0.0]);
+                let at = |p: [f64; 2]| [origin[0] + p[0] as f32, origin[1] + p[1] as f32];
+                let n = (*steps).clamp(1, 1000);
+                self.synthetic.push_back(Synthetic::Pos(at(*from)));
+                self.synthetic.push_back(Synthetic::Button(b, true));
+                for i in 1..=n {
+                    let t = i as f64 / n as f64;
+                    self.synthetic.push_back(Synthetic::Pos(at([
+                        from[0] + (to[0] - from[0]) * t,
+                        from[1] + (to[1] - from[1]) * t,
+                    ])));
+                }
+                self.synthetic.push_back(Synthetic::Button(b, false));
+                return;
+            }
+            AppCommand::Key { key, ctrl, shift } => {
+                match key_of(key) {
+                    Some(k) => {
+                        self.synthetic
+                            .push_back(Synthetic::Key(k, true, *ctrl, *shift));
+                        self.synthetic
+                            .push_back(Synthetic::Key(k, false, *ctrl, *shift));
+                    }
+                    None => self.fail(
+                        "key",
+                        anyhow::anyhow!("{key:?} is not a letter, a digit, escape, enter or f12"),
+                    ),
+                }
                 return;
             }
             AppCommand::ShowPanel { panel } => {
@@ -553,6 +678,18 @@ impl Desktop<'_> {
         self.platform
             .prepare_frame(self.imgui.io_mut(), window)
             .map_err(|e| anyhow::anyhow!("imgui frame: {e}"))?;
+        if let Some(ev) = self.core.synthetic.pop_front() {
+            let io = self.imgui.io_mut();
+            match ev {
+                Synthetic::Pos(p) => io.add_mouse_pos_event(p),
+                Synthetic::Button(b, down) => io.add_mouse_button_event(b, down),
+                Synthetic::Key(k, down, ctrl, shift) => {
+                    io.add_key_event(imgui::Key::ModCtrl, ctrl && down);
+                    io.add_key_event(imgui::Key::ModShift, shift && down);
+                    io.add_key_event(k, down);
+                }
+            }
+        }
         let tex = self
             .core
             .gfx
@@ -560,6 +697,7 @@ impl Desktop<'_> {
             .map(|g| imgui::TextureId::new(g.display.color.raw() as usize));
         let ui = self.imgui.new_frame();
         let layout = Layout::of(ui.io().display_size, ui::MENU_H);
+        self.core.layout = Some(layout);
         let mut out = Vec::new();
         let view_size = ui::render_view::view_ui(
             ui,
@@ -579,12 +717,16 @@ impl Desktop<'_> {
         self.platform.prepare_render(ui, window);
         let draw_data = self.imgui.render();
 
-        // Script lines, one per frame, each after the previous one's frame and job are done.
+        // Script lines, one per frame, each after the previous one's frame and job are done
+        // and what the panels emitted this frame (e.g. the stroke of a synthetic drag).
         if self.core.job.is_none()
             && self.core.frame_done
             && self.core.pending.is_empty()
+            && out.is_empty()
             && self.core.shot.is_none()
             && self.core.movie.is_none()
+            && self.core.synthetic.is_empty()
+            && !self.core.ui_state.interacting
         {
             if let Some(cmd) = self.core.script.pop_front() {
                 self.core.script_started = true;
@@ -658,7 +800,8 @@ impl Desktop<'_> {
             && self.core.pending.is_empty()
             && self.core.job.is_none()
             && self.core.shot.is_none()
-            && self.core.movie.is_none();
+            && self.core.movie.is_none()
+            && self.core.synthetic.is_empty();
         if let Some(n) = self.core.opts.exit_after_frames {
             if self.core.frames >= n && script_done && self.core.frame_done {
                 return Ok(FrameControl::Exit);
@@ -681,6 +824,7 @@ impl Desktop<'_> {
             || !self.core.pending.is_empty()
             || self.core.ui_state.interacting
             || self.core.shot.is_some()
+            || !self.core.synthetic.is_empty()
             || self.core.movie.is_some()
             || self.core.opts.exit_after_frames.is_some();
         Ok(if busy {

@@ -657,7 +657,9 @@ impl AppState {
             | AppCommand::ShowPanel { .. }
             | AppCommand::ResizeWindow { .. }
             | AppCommand::MinimizeWindow { .. }
-            | AppCommand::Quit => {
+            | AppCommand::Quit
+            | AppCommand::Drag { .. }
+            | AppCommand::Key { .. } => {
                 bail!(
                     "{} needs the desktop window (`fluorender --script FILE`)",
                     super::desktop::command_name(cmd)

@@ -223,3 +223,73 @@ fn the_window_opens_files_and_reports_bad_ones() {
     let o = run(&[dir.join("missing.tif").to_str().unwrap()], &env);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
+
+#[test]
+fn mouse_drags_and_keys_in_the_window_rotate_pan_paint_and_undo() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = scratch("desktop-input");
+    let size = 128u32;
+    let (px, py) = brightest_pixel(4, 2, size);
+    let p = |name: &str| dir.join(name);
+    let script = serde_json::json!({
+        "size": [size, size],
+        "actions": [
+            { "action": "load-demo", "channels": 4 },
+            { "action": "select-channel", "index": 2 },
+            { "action": "screenshot", "path": p("start.png") },
+            // Left drag rotates (drawn at interactive quality while moving, then in full).
+            { "action": "drag", "from": [30, 64], "to": [80, 70], "steps": 8 },
+            { "action": "screenshot", "path": p("rotated.png") },
+            { "action": "reset-view" },
+            { "action": "screenshot", "path": p("reset.png") },
+            // Right drag pans.
+            { "action": "drag", "from": [64, 64], "to": [84, 64], "button": "right", "steps": 4 },
+            { "action": "screenshot", "path": p("panned.png") },
+            { "action": "reset-view" },
+            // B turns the brush on; a left drag over the structure paints; Ctrl+Z undoes.
+            { "action": "key", "key": "b" },
+            { "action": "drag", "from": [px, py], "to": [px + 2.0, py + 1.0], "steps": 3 },
+            { "action": "screenshot", "path": p("painted.png") },
+            { "action": "key", "key": "z", "ctrl": true },
+            { "action": "screenshot", "path": p("undone.png") }
+        ]
+    });
+    let file = dir.join("script.json");
+    std::fs::write(&file, serde_json::to_string(&script).unwrap()).unwrap();
+    let env = [("DISPLAY", x.display.as_str())];
+    let o = run(
+        &[
+            "--script",
+            file.to_str().unwrap(),
+            "--brick-size",
+            "64",
+            "--log",
+            "info",
+        ],
+        &env,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("paint Select:"), "the drag painted: {err}");
+    assert!(err.contains("undo:"), "Ctrl+Z undid: {err}");
+    let img = |n: &str| read_png(&p(n)).2;
+    let start = img("start.png");
+    assert!(
+        differing(&start, &img("rotated.png")) > 50,
+        "the drag rotated the view"
+    );
+    assert_eq!(
+        img("reset.png"),
+        start,
+        "reset-view brings the start view back"
+    );
+    assert!(
+        differing(&start, &img("panned.png")) > 50,
+        "the right drag panned"
+    );
+    assert!(
+        differing(&start, &img("painted.png")) > 5,
+        "the selection shows"
+    );
+    assert_eq!(img("undone.png"), start, "undo restores the image");
+}
