@@ -151,6 +151,8 @@ struct FrameTimes {
     render: Vec<(f64, usize, f64)>,
     /// The frame budget, ms.
     budget_ms: f64,
+    /// UI frames while the camera was dragged, ms.
+    interactive: Vec<f64>,
 }
 
 impl FrameTimes {
@@ -184,6 +186,9 @@ impl FrameTimes {
             "drawing_frames": drawing.len(),
             "max_drawing_ms": max_render,
             "bricks": bricks,
+            "interactive_frames": self.interactive.len(),
+            "interactive_max_ms": self.interactive.iter().copied().fold(0.0, f64::max),
+            "interactive_mean_ms": if self.interactive.is_empty() { 0.0 } else { self.interactive.iter().sum::<f64>() / self.interactive.len() as f64 },
             "budget_ms": self.budget_ms,
             "longest_brick_ms": longest_brick,
             "max_beyond_budget_and_brick_ms": beyond,
@@ -792,7 +797,11 @@ impl Desktop<'_> {
             }
         }
         self.core.frames += 1;
-        self.core.times.ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        self.core.times.ms.push(ms);
+        if self.core.ui_state.interacting {
+            self.core.times.interactive.push(ms);
+        }
         if self.core.error.is_some() && self.core.opts.script.is_some() {
             return Ok(FrameControl::Exit);
         }
