@@ -11,7 +11,7 @@
 //! [`lanczos_bicubic`] is the filter in plain Rust (f64) for the CPU reference and the tests;
 //! [`NoiseFilter`] runs the shader.
 
-use super::reference::ImageF64;
+use super::reference::{bilinear, ImageF64};
 use crate::assets::Assets;
 use crate::gpu::{Framebuffer, GpuContext, GpuError, Program, Texture2d, VertexArray};
 use crate::scene::{Scene, SceneChannel};
@@ -23,41 +23,42 @@ pub fn zoom_data(scene: &Scene, ch: &SceneChannel, h: u32) -> f64 {
     px_per_world * ch.display_spacing()[0]
 }
 
-/// The blend buffer's scale for noise reduction, `clamp(1/zoom_data, 0.5, 3.5)`.
-pub fn denoise_scale(zoom_data: f64) -> f64 {
+/// A blend buffer's scale, `clamp(1/zoom_data, lo, hi)` (1 for a degenerate zoom).
+fn blend_scale(zoom_data: f64, lo: f64, hi: f64) -> f64 {
     if zoom_data.is_finite() && zoom_data > 0.0 {
-        (1.0 / zoom_data).clamp(0.5, 3.5)
+        (1.0 / zoom_data).clamp(lo, hi)
     } else {
         1.0
     }
 }
 
-/// The blend buffer size for a `w`×`h` view (`VolumeRenderer::resize`: rounded, at least 1).
-pub fn denoise_size(w: u32, h: u32, zoom_data: f64) -> [u32; 2] {
-    let sf = denoise_scale(zoom_data);
+/// A `w`×`h` view scaled by `sf` (`VolumeRenderer::resize`: rounded, at least 1).
+fn scaled_size(w: u32, h: u32, sf: f64) -> [u32; 2] {
     [
         ((w as f64 * sf).round() as u32).max(1),
         ((h as f64 * sf).round() as u32).max(1),
     ]
+}
+
+/// The blend buffer's scale for noise reduction, `clamp(1/zoom_data, 0.5, 3.5)`.
+pub fn denoise_scale(zoom_data: f64) -> f64 {
+    blend_scale(zoom_data, 0.5, 3.5)
+}
+
+/// The noise-reduction blend buffer size for a `w`×`h` view.
+pub fn denoise_size(w: u32, h: u32, zoom_data: f64) -> [u32; 2] {
+    scaled_size(w, h, denoise_scale(zoom_data))
 }
 
 /// The interactive blend buffer's scale, `clamp(1/zoom_data, 0.1, 1)` (FluoRender
 /// `VolumeRenderer::resize`, `gstRBBlendInteractive`).
 pub fn interactive_scale(zoom_data: f64) -> f64 {
-    if zoom_data.is_finite() && zoom_data > 0.0 {
-        (1.0 / zoom_data).clamp(0.1, 1.0)
-    } else {
-        1.0
-    }
+    blend_scale(zoom_data, 0.1, 1.0)
 }
 
-/// The interactive blend buffer size for a `w`×`h` view (rounded, at least 1).
+/// The interactive blend buffer size for a `w`×`h` view.
 pub fn interactive_size(w: u32, h: u32, zoom_data: f64) -> [u32; 2] {
-    let sf = interactive_scale(zoom_data);
-    [
-        ((w as f64 * sf).round() as u32).max(1),
-        ((h as f64 * sf).round() as u32).max(1),
-    ]
+    scaled_size(w, h, interactive_scale(zoom_data))
 }
 
 /// The filter's zoom (`zoom_data_clamp` of `draw_volume`).
@@ -67,26 +68,6 @@ pub fn filter_zoom(zoom_data: f64, perspective: bool) -> f64 {
     } else {
         zoom_data.clamp(0.2, 35.0)
     }
-}
-
-/// GL's LINEAR + CLAMP_TO_EDGE lookup of `img` at `uv`.
-fn texture(img: &ImageF64, uv: [f64; 2]) -> [f64; 4] {
-    let u = uv[0] * img.w as f64 - 0.5;
-    let v = uv[1] * img.h as f64 - 0.5;
-    let (x0, y0) = (u.floor(), v.floor());
-    let (fx, fy) = (u - x0, v - y0);
-    let cx = |x: f64| x.clamp(0.0, (img.w - 1) as f64) as u32;
-    let cy = |y: f64| y.clamp(0.0, (img.h - 1) as f64) as u32;
-    let mut out = [0.0; 4];
-    for (x, wx) in [(cx(x0), 1.0 - fx), (cx(x0 + 1.0), fx)] {
-        for (y, wy) in [(cy(y0), 1.0 - fy), (cy(y0 + 1.0), fy)] {
-            let p = img.px[(y * img.w + x) as usize];
-            for i in 0..4 {
-                out[i] += wx * wy * p[i];
-            }
-        }
-    }
-    out
 }
 
 fn sinc(x: f64) -> f64 {
@@ -147,7 +128,7 @@ pub fn lanczos_bicubic(src: &ImageF64, w: u32, h: u32, zoom: f64) -> ImageF64 {
             for j in -4..=5 {
                 for i in -4..=5 {
                     let wt = lanczos(i as f64 * zoom) * lanczos(j as f64 * zoom);
-                    let c = texture(
+                    let c = bilinear(
                         src,
                         [uv[0] + i as f64 * cell[0], uv[1] + j as f64 * cell[1]],
                     );
@@ -171,7 +152,7 @@ pub fn lanczos_bicubic(src: &ImageF64, w: u32, h: u32, zoom: f64) -> ImageF64 {
                 for j in -1..=2 {
                     for i in -1..=2 {
                         let wt = catmull_rom(i as f64 - f[0]) * catmull_rom(j as f64 - f[1]);
-                        let s = texture(
+                        let s = bilinear(
                             src,
                             [
                                 (base[0] + i as f64) * cell[0],
@@ -188,7 +169,7 @@ pub fn lanczos_bicubic(src: &ImageF64, w: u32, h: u32, zoom: f64) -> ImageF64 {
                     bc[k] += c[k] / cw / JITTER.len() as f64;
                 }
             }
-            let centre = texture(src, uv);
+            let centre = bilinear(src, uv);
             let keep = smoothstep(0.0, 1.0, centre[0].max(centre[1]).max(centre[2]));
             let p = &mut out.px[(py * w + px) as usize];
             for k in 0..4 {

@@ -310,7 +310,8 @@ fn mips(img: &ImageF64) -> Vec<ImageF64> {
     levels
 }
 
-fn bilinear(img: &ImageF64, uv: [f64; 2]) -> [f64; 4] {
+/// GL's LINEAR + CLAMP_TO_EDGE lookup of `img` at `uv` (also the noise filter's mirror).
+pub(crate) fn bilinear(img: &ImageF64, uv: [f64; 2]) -> [f64; 4] {
     let u = uv[0] * img.w as f64 - 0.5;
     let v = uv[1] * img.h as f64 - 0.5;
     let (x0, y0) = (u.floor(), v.floor());
