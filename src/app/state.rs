@@ -154,8 +154,8 @@ impl AppState {
     /// the state changes when its result is applied.
     pub fn prepare(&self, cmd: &AppCommand) -> Option<anyhow::Result<super::jobs::Work>> {
         use super::jobs::{Apply, JobCtx, Work};
-        Some(Ok(match cmd.clone() {
-            AppCommand::LoadDemo { channels } => {
+        Some(Ok(match cmd {
+            &AppCommand::LoadDemo { channels } => {
                 if !(1..=1024).contains(&channels) {
                     return Some(Err(anyhow::anyhow!(
                         "load-demo: {channels} channels is outside 1..=1024"
@@ -177,72 +177,78 @@ impl AppState {
                     }) as Apply)
                 }) as Work
             }
-            AppCommand::Load { paths } => Box::new(move |ctx: &JobCtx| {
-                let mut channels = Vec::new();
-                let mut files = Vec::new();
-                for (i, p) in paths.iter().enumerate() {
-                    ctx.check()?;
-                    ctx.progress(
-                        i as f64 / paths.len().max(1) as f64,
-                        format!("reading {}", p.display()),
-                    );
-                    let one = crate::batch::render_cmd::file_scene(std::slice::from_ref(p), 0)?;
-                    for (k, c) in one.channels.iter().enumerate() {
-                        files.push((
-                            c.source.clone(),
-                            crate::project::DataFile {
-                                path: std::path::absolute(p).unwrap_or_else(|_| p.clone()),
-                                channel: k,
-                                time: 0,
-                            },
-                        ));
-                    }
-                    channels.extend(one.channels);
-                }
-                ctx.check()?;
-                let scene = Scene::new(channels);
-                Ok(Box::new(move |s: &mut AppState| {
-                    s.replace_scene(scene);
-                    s.data_files = files;
-                    Ok(CommandOutcome::text(format!(
-                        "loaded {} channel(s)",
-                        s.scene.channels.len()
-                    )))
-                }) as Apply)
-            }),
-            AppCommand::OpenProject { path } => Box::new(move |ctx: &JobCtx| {
-                ctx.progress(0.0, format!("opening {}", path.display()));
-                let mut p = crate::project::open(&path)?;
-                ctx.check()?;
-                let loaded = p.load_scene();
-                ctx.check()?;
-                Ok(Box::new(move |s: &mut AppState| {
-                    for m in &loaded.missing {
-                        tracing::warn!("{}: {m}", path.display());
-                    }
-                    let missing = loaded.missing.len();
-                    s.replace_scene(loaded.scene);
-                    let rulers = std::mem::take(&mut p.view.rulers);
-                    let placed = super::analysis::place_project_rulers(s, rulers);
-                    s.remember_project(p, loaded.channel_of_volume);
-                    Ok(CommandOutcome::text(format!(
-                        "opened {} ({} channels{}{})",
-                        path.display(),
-                        s.scene.channels.len(),
-                        if placed > 0 {
-                            format!(", {placed} ruler(s)")
-                        } else {
-                            String::new()
-                        },
-                        if missing > 0 {
-                            format!(", {missing} volume(s) not found: see the log")
-                        } else {
-                            String::new()
+            AppCommand::Load { paths } => {
+                let paths = paths.clone();
+                Box::new(move |ctx: &JobCtx| {
+                    let mut channels = Vec::new();
+                    let mut files = Vec::new();
+                    for (i, p) in paths.iter().enumerate() {
+                        ctx.check()?;
+                        ctx.progress(
+                            i as f64 / paths.len().max(1) as f64,
+                            format!("reading {}", p.display()),
+                        );
+                        let one = crate::batch::render_cmd::file_scene(std::slice::from_ref(p), 0)?;
+                        for (k, c) in one.channels.iter().enumerate() {
+                            files.push((
+                                c.source.clone(),
+                                crate::project::DataFile {
+                                    path: std::path::absolute(p).unwrap_or_else(|_| p.clone()),
+                                    channel: k,
+                                    time: 0,
+                                },
+                            ));
                         }
-                    )))
-                }) as Apply)
-            }),
-            AppCommand::Extract { delete } => {
+                        channels.extend(one.channels);
+                    }
+                    ctx.check()?;
+                    let scene = Scene::new(channels);
+                    Ok(Box::new(move |s: &mut AppState| {
+                        s.replace_scene(scene);
+                        s.data_files = files;
+                        Ok(CommandOutcome::text(format!(
+                            "loaded {} channel(s)",
+                            s.scene.channels.len()
+                        )))
+                    }) as Apply)
+                })
+            }
+            AppCommand::OpenProject { path } => {
+                let path = path.clone();
+                Box::new(move |ctx: &JobCtx| {
+                    ctx.progress(0.0, format!("opening {}", path.display()));
+                    let mut p = crate::project::open(&path)?;
+                    ctx.check()?;
+                    let loaded = p.load_scene();
+                    ctx.check()?;
+                    Ok(Box::new(move |s: &mut AppState| {
+                        for m in &loaded.missing {
+                            tracing::warn!("{}: {m}", path.display());
+                        }
+                        let missing = loaded.missing.len();
+                        s.replace_scene(loaded.scene);
+                        let rulers = std::mem::take(&mut p.view.rulers);
+                        let placed = super::analysis::place_project_rulers(s, rulers);
+                        s.remember_project(p, loaded.channel_of_volume);
+                        Ok(CommandOutcome::text(format!(
+                            "opened {} ({} channels{}{})",
+                            path.display(),
+                            s.scene.channels.len(),
+                            if placed > 0 {
+                                format!(", {placed} ruler(s)")
+                            } else {
+                                String::new()
+                            },
+                            if missing > 0 {
+                                format!(", {missing} volume(s) not found: see the log")
+                            } else {
+                                String::new()
+                            }
+                        )))
+                    }) as Apply)
+                })
+            }
+            &AppCommand::Extract { delete } => {
                 let c = match self.channel(None) {
                     Ok(c) => c,
                     Err(e) => return Some(Err(e)),
