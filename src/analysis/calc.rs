@@ -138,17 +138,6 @@ fn result_volume(
     }
 }
 
-fn check_mask(vol: &Volume, mask: &Mask) -> Result<(), AnalysisError> {
-    if vol.dims != mask.dims || mask.data.len() != vol.voxel_count() {
-        return Err(AnalysisError::DimsMismatch {
-            what: format!("mask of {:?}", vol.name),
-            a: vol.dims,
-            b: mask.dims,
-        });
-    }
-    Ok(())
-}
-
 /// Types 1–4 (and 8 with `masks`): `op` on `a` and `b`, named and typed as FluoRender does.
 pub fn calculate(
     op: CalcOp,
@@ -157,8 +146,8 @@ pub fn calculate(
     masks: Option<(&Mask, &Mask)>,
 ) -> Result<Volume, AnalysisError> {
     if let Some((ma, mb)) = masks {
-        check_mask(a, ma)?;
-        check_mask(b, mb)?;
+        super::check_mask(a, ma)?;
+        super::check_mask(b, mb)?;
     }
     let dims = [0, 1, 2].map(|k| a.dims[k].max(b.dims[k]));
     if dims.contains(&0) || a.voxel_count() == 0 || b.voxel_count() == 0 {
@@ -264,7 +253,7 @@ fn masked(vol: &Volume, name: String, w: impl Fn(usize) -> f64 + Sync) -> Volume
 /// extraction: `fluorender calc mask`, `fluorender segment --extract` and the app's Extract
 /// ([`crate::segment::extract`]) all use it.
 pub fn apply_mask(vol: &Volume, mask: &Mask) -> Result<Volume, AnalysisError> {
-    check_mask(vol, mask)?;
+    super::check_mask(vol, mask)?;
     Ok(masked(vol, format!("{}_EXTRACTED", vol.name), |i| {
         mask.data[i] as f64 / 255.0
     }))
@@ -277,7 +266,7 @@ pub fn apply_mask(vol: &Volume, mask: &Mask) -> Result<Volume, AnalysisError> {
 /// implementation of deletion: `fluorender calc delete`, `fluorender segment --delete` and the
 /// app's Delete.
 pub fn apply_inverted_mask(vol: &Volume, mask: &Mask) -> Result<Volume, AnalysisError> {
-    check_mask(vol, mask)?;
+    super::check_mask(vol, mask)?;
     let name = if deletes_in_place(&vol.name) {
         vol.name.clone()
     } else {

@@ -155,13 +155,7 @@ pub fn foreground(
     threshold: Threshold,
 ) -> Result<Vec<u8>, AnalysisError> {
     if let Some(m) = mask {
-        if m.dims != vol.dims {
-            return Err(AnalysisError::DimsMismatch {
-                what: format!("mask of {:?}", vol.name),
-                a: vol.dims,
-                b: m.dims,
-            });
-        }
+        super::check_mask(vol, m)?;
     }
     let t = threshold.raw_for(vol);
     let mut fg = vec![0u8; vol.voxel_count()];

@@ -114,13 +114,7 @@ pub fn generate(
 ) -> Result<Labeling, AnalysisError> {
     let dims = vol.dims;
     if let Some(m) = mask {
-        if m.dims != dims {
-            return Err(AnalysisError::DimsMismatch {
-                what: format!("mask of {:?}", vol.name),
-                a: dims,
-                b: m.dims,
-            });
-        }
+        super::check_mask(vol, m)?;
     }
     let (nx, ny, nz) = (dims[0] as usize, dims[1] as usize, dims[2] as usize);
     let n = voxel_count(dims);
@@ -240,13 +234,7 @@ pub fn generate_opencl(
 ) -> Result<Labeling, AnalysisError> {
     let dims = vol.dims;
     if let Some(m) = mask {
-        if m.dims != dims {
-            return Err(AnalysisError::DimsMismatch {
-                what: format!("mask of {:?}", vol.name),
-                a: dims,
-                b: m.dims,
-            });
-        }
+        super::check_mask(vol, m)?;
     }
     let n = voxel_count(dims);
     if n == 0 {

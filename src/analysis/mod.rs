@@ -90,3 +90,19 @@ impl AnalysisError {
 pub(crate) fn voxel_count(dims: [u32; 3]) -> usize {
     dims.iter().map(|&d| d as usize).product()
 }
+
+/// Fails unless `mask` has `vol`'s size (dims and data length): every operation that reads a
+/// channel through a selection mask checks it first.
+pub(crate) fn check_mask(
+    vol: &crate::volume::Volume,
+    mask: &crate::volume::Mask,
+) -> Result<(), AnalysisError> {
+    if vol.dims != mask.dims || mask.data.len() != vol.voxel_count() {
+        return Err(AnalysisError::DimsMismatch {
+            what: format!("mask of {:?}", vol.name),
+            a: vol.dims,
+            b: mask.dims,
+        });
+    }
+    Ok(())
+}
