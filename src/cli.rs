@@ -4,6 +4,12 @@ use crate::gpu::GlBackend;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
+/// A usage error found after parsing (exit status 2): a flag's value the command cannot use, a
+/// missing input, a script that does not parse.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
 /// FluoRender in Rust: many-channel fluorescence volume rendering and freehand segmentation.
 ///
 /// Without a subcommand, opens the desktop window on FILES (volumes, or one .vrp project) or,

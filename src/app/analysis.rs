@@ -432,7 +432,7 @@ fn channel_volume(s: &mut AppState, c: usize) -> Arc<Volume> {
             return v.clone();
         }
     }
-    let v = Arc::new(crate::segment::selector::volume_of(ch));
+    let v = Arc::new(ch.to_volume());
     s.rulers.cache = Some((c, ch.name.clone(), v.clone()));
     v
 }

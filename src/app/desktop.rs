@@ -239,7 +239,7 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         let text = std::fs::read_to_string(p)
             .with_context(|| format!("cannot read the script {}", p.display()))?;
         let s: Script = serde_json::from_str(&text).map_err(|e| {
-            crate::batch::UsageError(format!("{}: {e} (see README \"script\")", p.display()))
+            crate::cli::UsageError(format!("{}: {e} (see README \"script\")", p.display()))
         })?;
         view_size = Some(s.size);
         script.extend(s.actions);
@@ -311,7 +311,7 @@ pub fn initial_command(files: &[PathBuf]) -> AppCommand {
         [] => AppCommand::LoadDemo {
             channels: crate::volume::demo::DEFAULT_CHANNELS,
         },
-        [one] if crate::batch::is_project_file(one) => {
+        [one] if crate::project::is_project_file(one) => {
             AppCommand::OpenProject { path: one.clone() }
         }
         _ => AppCommand::Load {

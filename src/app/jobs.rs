@@ -60,7 +60,7 @@ impl JobCtx {
         ch: &crate::scene::SceneChannel,
     ) -> Result<crate::volume::Volume, Cancelled> {
         self.progress(0.0, format!("reading {}", ch.name));
-        let vol = crate::segment::selector::volume_of(ch);
+        let vol = ch.to_volume();
         self.check()?;
         Ok(vol)
     }

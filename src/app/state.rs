@@ -188,7 +188,7 @@ impl AppState {
                             i as f64 / paths.len().max(1) as f64,
                             format!("reading {}", p.display()),
                         );
-                        let one = crate::batch::render_cmd::file_scene(std::slice::from_ref(p), 0)?;
+                        let one = Scene::from_files(std::slice::from_ref(p), 0)?;
                         for (k, c) in one.channels.iter().enumerate() {
                             files.push((
                                 c.source.clone(),

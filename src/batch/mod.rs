@@ -15,15 +15,8 @@ mod segment_cmd;
 use crate::assets::Assets;
 use crate::cli::{Cli, Command};
 
-/// A usage error found after parsing (exit status 2).
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct UsageError(pub String);
-
-/// Whether `p` names a FluoRender project (`.vrp`).
-pub fn is_project_file(p: &std::path::Path) -> bool {
-    project_cmd::is_project(p)
-}
+pub use crate::cli::UsageError;
+pub use crate::project::is_project_file;
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -67,7 +60,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::Info(a) if a.files.iter().any(|f| project_cmd::is_project(f)) => {
+        Command::Info(a) if a.files.iter().any(|f| is_project_file(f)) => {
             project_cmd::info_mixed(a)
         }
         Command::Info(a) => info_cmd::run(a),

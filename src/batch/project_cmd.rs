@@ -9,12 +9,6 @@ use std::path::Path;
 /// The JSON layout version of `project-info --json`.
 pub const SCHEMA: u32 = 1;
 
-/// Whether a path names a FluoRender project (by extension).
-pub fn is_project(p: &Path) -> bool {
-    p.extension()
-        .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("vrp"))
-}
-
 /// A project's description as JSON: version, settings, volumes (settings, paths as written and
 /// resolved, where they were searched, dims from the file header), layers, view, warnings.
 pub fn describe(p: &Project) -> Value {
@@ -140,7 +134,7 @@ fn print_all(
     let mut out = Vec::new();
     let mut failed = Vec::new();
     for f in files {
-        let r: Result<Value, String> = if is_project(f) {
+        let r: Result<Value, String> = if crate::project::is_project_file(f) {
             describe_file(f).map_err(|e| e.to_string())
         } else {
             super::info_cmd::describe(f, header_only).map_err(|e| e.to_string())

@@ -10,7 +10,6 @@ use crate::scene::{ColorMode, Scene};
 use crate::volume::demo::DemoAtlas;
 use anyhow::Context as _;
 use std::collections::HashSet;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// What `render` did, as printed with `--json`.
@@ -63,54 +62,22 @@ pub struct ChannelMatrix {
     pub matrix: [f64; 16],
 }
 
-/// FluoRender's default colours: one channel white, three red/green/blue, otherwise hues
-/// spread by the golden angle.
-fn default_color(i: usize, n: usize) -> [f64; 3] {
-    match (n, i) {
-        (1, _) => [1.0; 3],
-        (3, 0) => [1.0, 0.0, 0.0],
-        (3, 1) => [0.0, 1.0, 0.0],
-        (3, 2) => [0.0, 0.0, 1.0],
-        _ => crate::scene::settings::hsv_to_rgb(
-            (i as f64 * 222.492_235_949_962_15) % 360.0,
-            0.8,
-            1.0,
-        ),
-    }
-}
-
-/// The channels of `inputs` (headers read now, voxels when drawn).
-pub(crate) fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scene> {
-    let mut sources = Vec::new();
-    for path in inputs {
-        let ds = Arc::new(crate::io::open(path)?);
-        if time >= ds.info.time_points.max(1) {
-            return Err(UsageError(format!(
-                "--time {time}: {} has {} time point(s)",
-                path.display(),
-                ds.info.time_points
-            ))
-            .into());
-        }
-        for c in 0..ds.info.channels.len() {
-            let name = ds.info.channels[c].name.clone();
-            sources.push((
-                name,
-                crate::io::scene_source::LazyChannel::new(ds.clone(), c, time),
-            ));
-        }
-    }
-    let n = sources.len();
-    let channels = sources
-        .into_iter()
-        .enumerate()
-        .map(|(i, (name, src))| crate::scene::SceneChannel {
-            name,
-            source: Arc::new(src),
-            settings: crate::scene::ChannelSettings::with_color(default_color(i, n)),
-        })
-        .collect();
-    Ok(Scene::new(channels))
+/// The scene of `inputs` at `--time` ([`Scene::from_files`]); a file with fewer time points
+/// is a usage error.
+fn file_scene(inputs: &[std::path::PathBuf], time: usize) -> anyhow::Result<Scene> {
+    Scene::from_files(inputs, time).map_err(|e| match e {
+        crate::io::IoError::OutOfRange {
+            path,
+            what: "time point",
+            index,
+            count,
+        } => UsageError(format!(
+            "--time {index}: {} has {count} time point(s)",
+            path.display()
+        ))
+        .into(),
+        e => e.into(),
+    })
 }
 
 pub(crate) fn build_scene(args: &RenderArgs) -> anyhow::Result<Scene> {

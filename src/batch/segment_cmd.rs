@@ -6,7 +6,6 @@ use crate::cli::{Cli, RenderArgs, SegmentArgs};
 use crate::compute::Backend;
 use crate::scene::Scene;
 use crate::segment::script::{self, Step};
-use crate::segment::selector::volume_of;
 use crate::segment::{Selector, ViewSpec};
 use crate::volume::Volume;
 use anyhow::Context as _;
@@ -33,7 +32,7 @@ fn load(args: &SegmentArgs) -> anyhow::Result<(Scene, Volume)> {
         ))
         .into());
     };
-    let vol = volume_of(ch);
+    let vol = ch.to_volume();
     Ok((scene, vol))
 }
 

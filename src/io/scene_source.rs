@@ -1,10 +1,48 @@
 //! Channels of an opened file as voxel sources for the scene: headers are read at open, voxels
-//! when the renderer first asks for a brick, through the dataset's host-memory cache.
+//! when the renderer first asks for a brick, through the dataset's host-memory cache; and
+//! [`Scene::from_files`], the scene of a list of files.
 
-use super::Dataset;
-use crate::scene::VoxelSource;
+use super::{Dataset, IoError};
+use crate::scene::{ChannelSettings, Scene, SceneChannel, VoxelSource};
 use crate::volume::{SampleType, Volume, VoxelBox};
+use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
+
+impl Scene {
+    /// The channels of `files` at time point `time` (headers read now, voxels when first drawn),
+    /// in file then channel order, with FluoRender's default colours over all of them
+    /// ([`crate::scene::settings::default_color`]). A file with fewer time points fails with
+    /// [`IoError::OutOfRange`] (`what` = `"time point"`); no file is read past the first error.
+    pub fn from_files(files: &[PathBuf], time: usize) -> Result<Scene, IoError> {
+        let mut sources = Vec::new();
+        for path in files {
+            let ds = Arc::new(super::open(path)?);
+            if time >= ds.info.time_points.max(1) {
+                return Err(IoError::OutOfRange {
+                    path: path.clone(),
+                    what: "time point",
+                    index: time,
+                    count: ds.info.time_points,
+                });
+            }
+            for c in 0..ds.info.channels.len() {
+                let name = ds.info.channels[c].name.clone();
+                sources.push((name, LazyChannel::new(ds.clone(), c, time)));
+            }
+        }
+        let n = sources.len();
+        let channels = sources
+            .into_iter()
+            .enumerate()
+            .map(|(i, (name, src))| SceneChannel {
+                name,
+                source: Arc::new(src),
+                settings: ChannelSettings::with_color(crate::scene::settings::default_color(i, n)),
+            })
+            .collect();
+        Ok(Scene::new(channels))
+    }
+}
 
 /// One channel at one time point of a dataset, read on first use.
 pub struct LazyChannel {

@@ -237,7 +237,7 @@ pub fn save_scene(
                 k as f64 / missing.len() as f64,
                 format!("writing {} ({}/{})", ch.name, k + 1, missing.len()),
             );
-            let mut vol = crate::segment::selector::volume_of(ch);
+            let mut vol = ch.to_volume();
             vol.name = names[c].clone();
             let stem = format!("{c:03}_{}", file_stem(&names[c]));
             let mut path = folder.join(format!("{stem}.nrrd"));

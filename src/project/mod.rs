@@ -124,6 +124,12 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Project, ProjectError> {
     Ok(p)
 }
 
+/// Whether a path names a FluoRender project (by its `.vrp` extension, in any case).
+pub fn is_project_file(p: &Path) -> bool {
+    p.extension()
+        .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("vrp"))
+}
+
 /// Reads a project file and resolves its data paths (no voxels are read).
 pub fn open(file: &Path) -> Result<Project, ProjectError> {
     let err = |source| ProjectError::Read {

@@ -7,7 +7,7 @@ pub mod settings;
 pub use camera::Camera;
 pub use settings::{ChannelSettings, ColorMode, MixMode, RenderMode, ToneMap};
 
-use crate::volume::{Mask, SampleType, VoxelBox};
+use crate::volume::{Mask, SampleType, Volume, VoxelBox, Voxels};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -249,6 +249,43 @@ impl SceneChannel {
     /// Displayed voxel size: the source's spacing times the display `scaling`.
     pub fn display_spacing(&self) -> [f64; 3] {
         camera::display_spacing(self.source.spacing(), self.settings.scaling)
+    }
+
+    /// The whole voxel source as a [`Volume`] (the channel's name, the source's dims, spacing
+    /// and `max_value`): what the brush, the analysis jobs and project saves need, since a
+    /// source may hold only boxes. A box the source knows to be empty is not read.
+    pub fn to_volume(&self) -> Volume {
+        let src = &self.source;
+        let dims = src.dims();
+        let whole = VoxelBox::whole(dims);
+        let st = src.sample_type();
+        let mut bytes = vec![0u8; whole.voxel_count() * st.bytes()];
+        if src.box_is_empty(&whole) != Some(true) {
+            src.read_box(&whole, &mut bytes);
+        }
+        let voxels = match st {
+            SampleType::U8 => Voxels::U8(bytes),
+            SampleType::U16 => Voxels::U16(
+                bytes
+                    .chunks_exact(2)
+                    .map(|b| u16::from_ne_bytes([b[0], b[1]]))
+                    .collect(),
+            ),
+            SampleType::F32 => Voxels::F32(
+                bytes
+                    .chunks_exact(4)
+                    .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+                    .collect(),
+            ),
+        };
+        Volume {
+            name: self.name.clone(),
+            dims,
+            spacing: src.spacing(),
+            unit: String::new(),
+            voxels,
+            max_value: src.max_value(),
+        }
     }
 }
 

@@ -295,6 +295,18 @@ pub fn hue_degrees(c: [f64; 3]) -> f64 {
 
 pub use crate::volume::color::hsv_to_rgb;
 
+/// FluoRender's default colour of channel `i` of `n` read from files: one channel white, three
+/// red, green and blue, otherwise hues spread by the golden angle.
+pub fn default_color(i: usize, n: usize) -> [f64; 3] {
+    match (n, i) {
+        (1, _) => [1.0; 3],
+        (3, 0) => [1.0, 0.0, 0.0],
+        (3, 1) => [0.0, 1.0, 0.0],
+        (3, 2) => [0.0, 0.0, 1.0],
+        _ => hsv_to_rgb((i as f64 * 222.492_235_949_962_15) % 360.0, 0.8, 1.0),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

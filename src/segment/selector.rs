@@ -10,7 +10,7 @@ use super::threshold::{self, AutoThreshold};
 use super::{iterations, Backend, BrushParams, DerivedParams, SegmentError, SelectMode};
 use crate::compute::ComputeContext;
 use crate::scene::{Camera, ChannelSettings, SceneChannel};
-use crate::volume::{Mask, SampleType, Volume, VoxelBox, Voxels};
+use crate::volume::{Mask, Volume, VoxelBox};
 use glam::{DVec3, DVec4};
 use std::sync::Arc;
 use std::time::Instant;
@@ -93,7 +93,7 @@ impl Selector {
     /// (the brush needs every voxel; the renderer's sources may hold only boxes) and copies
     /// its render settings.
     pub fn for_channel(ch: &SceneChannel) -> Self {
-        Self::new(Arc::new(volume_of(ch)), ch.settings.clone())
+        Self::new(Arc::new(ch.to_volume()), ch.settings.clone())
     }
 
     /// Runs the passes on OpenCL from now on (uploads the channel once).
@@ -387,38 +387,8 @@ fn grow_direction(
     }
 }
 
-/// The whole voxel source of a scene channel as a [`Volume`] (name, dims, spacing, max_value).
+/// The whole voxel source of a scene channel as a [`Volume`] (name, dims, spacing, max_value):
+/// [`SceneChannel::to_volume`].
 pub fn volume_of(ch: &SceneChannel) -> Volume {
-    let src = &ch.source;
-    let dims = src.dims();
-    let whole = VoxelBox::whole(dims);
-    let n = whole.voxel_count();
-    let st = src.sample_type();
-    let mut bytes = vec![0u8; n * st.bytes()];
-    if src.box_is_empty(&whole) != Some(true) {
-        src.read_box(&whole, &mut bytes);
-    }
-    let voxels = match st {
-        SampleType::U8 => Voxels::U8(bytes),
-        SampleType::U16 => Voxels::U16(
-            bytes
-                .chunks_exact(2)
-                .map(|b| u16::from_ne_bytes([b[0], b[1]]))
-                .collect(),
-        ),
-        SampleType::F32 => Voxels::F32(
-            bytes
-                .chunks_exact(4)
-                .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
-                .collect(),
-        ),
-    };
-    Volume {
-        name: ch.name.clone(),
-        dims,
-        spacing: src.spacing(),
-        unit: String::new(),
-        voxels,
-        max_value: src.max_value(),
-    }
+    ch.to_volume()
 }
