@@ -13,6 +13,7 @@
 //! | [`components`] | exact 6/18/26-connected labelling: run-based union-find (Rust, parallel by slabs) and label-equivalence kernels (OpenCL); size filter |
 //! | [`growth`] | FluoRender's own generator: shuffled Morton ids, stochastic max-label growth with the stop function |
 //! | [`stats`] | the per-component table `ID PosX PosY PosZ SumN SumI PhysN PhysI SurfN SurfI Mean Sigma Min Max Dist PcaL` + bounding box |
+//! | [`pick`] | the voxel along the view ray through a pixel (brightest, or first above a threshold): where a clicked ruler point goes |
 //! | [`rulers`] | line, polyline, protractor and locator rulers; lengths, angles, trilinear intensity profiles and their chart |
 //! | [`calc`] | add, subtract, divide, intersect, apply mask, fill holes, with FluoRender's result naming |
 //! | [`colocalize`] | colocalisation matrix, methods 0 (dot product), 1 (min value), 2 (threshold) |
@@ -23,6 +24,7 @@ pub mod calc;
 pub mod colocalize;
 pub mod components;
 pub mod growth;
+pub mod pick;
 pub mod rulers;
 pub mod stats;
 
