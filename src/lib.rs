@@ -31,6 +31,7 @@ pub mod bench;
 pub mod chart;
 pub mod cli;
 pub mod compute;
+pub mod desktop;
 pub mod doctor;
 pub mod gpu;
 pub mod io;

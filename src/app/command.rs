@@ -316,7 +316,7 @@ pub enum AppCommand {
         kind: crate::analysis::rulers::RulerKind,
         /// Which voxel along the ray (default the brightest).
         #[serde(default)]
-        pick: super::analysis::RayPick,
+        pick: crate::analysis::pick::RayPick,
     },
     /// End the ruler being placed (a polyline).
     FinishRuler,
@@ -333,46 +333,146 @@ pub enum AppCommand {
     },
 }
 
+/// Which part of the application handles a command (one file of `app/state/` each, or the
+/// desktop window).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Area {
+    /// Loading and saving: the demo atlas, volume files, projects.
+    Files,
+    /// The current channel and its render settings.
+    Channel,
+    /// Groups and the layer list.
+    Layers,
+    /// Camera and view settings.
+    View,
+    /// The brush: strokes, undo, the mask, extraction.
+    Brush,
+    /// Rendered output: screenshots and movies (they need a GL context).
+    Output,
+    /// OpenCL kernels and built-in filters.
+    Tools,
+    /// Components, channel statistics, rulers.
+    Analysis,
+    /// The desktop window itself (its screenshot, size, panels, synthetic input, quitting).
+    Window,
+}
+
+/// What a command leaves as it was.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Effect {
+    /// It changes the rendered scene (a redraw) and what a save would write.
+    Changes,
+    /// It changes only what is drawn over the view (rulers), which a save writes.
+    Overlay,
+    /// It changes neither: it looks (screenshots, saves, statistics) or sets a tool.
+    Nothing,
+}
+
+/// Everything the application knows about a command besides its fields, in one place
+/// ([`AppCommand::info`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CommandInfo {
+    /// Its name: the `"action"` of a script line, the log's and the status bar's word for it.
+    pub name: &'static str,
+    /// Which part of the application handles it.
+    pub area: Area,
+    /// It runs as a job off the UI thread ([`super::AppState::prepare`]), its result applied
+    /// when done.
+    pub job: bool,
+    /// What it changes.
+    pub effect: Effect,
+}
+
 impl AppCommand {
+    /// The command's name, area, whether it is a job and what it changes: one row per command.
+    pub fn info(&self) -> CommandInfo {
+        use AppCommand as C;
+        use Area::*;
+        use Effect::*;
+        let (name, area, job, effect) = match self {
+            C::LoadDemo { .. } => ("load-demo", Files, true, Changes),
+            C::Load { .. } => ("load", Files, true, Changes),
+            C::OpenProject { .. } => ("open-project", Files, true, Changes),
+            C::SaveProject { .. } => ("save-project", Files, true, Nothing),
+            C::SelectChannel { .. } => ("select-channel", Channel, false, Nothing),
+            C::SetVisible { .. } => ("set-visible", Channel, false, Changes),
+            C::SetProperty { .. } => ("set-property", Channel, false, Changes),
+            C::SetChannelSettings { .. } => ("set-channel-settings", Channel, false, Changes),
+            C::SetGroup { .. } => ("set-group", Layers, false, Changes),
+            C::AddGroup => ("add-group", Layers, false, Changes),
+            C::MoveChannel { .. } => ("move-channel", Layers, false, Changes),
+            C::Orbit { .. } => ("orbit", View, false, Changes),
+            C::Pan { .. } => ("pan", View, false, Changes),
+            C::Zoom { .. } => ("zoom", View, false, Changes),
+            C::SetView { .. } => ("set-view", View, false, Changes),
+            C::ResetView => ("reset-view", View, false, Changes),
+            C::Paint { .. } => ("paint", Brush, false, Changes),
+            C::Undo => ("undo", Brush, false, Changes),
+            C::Redo => ("redo", Brush, false, Changes),
+            C::SaveMask { .. } => ("save-mask", Brush, false, Nothing),
+            C::SetBrush { .. } => ("set-brush", Brush, false, Nothing),
+            C::AutoThreshold => ("auto-threshold", Brush, false, Changes),
+            C::Extract { .. } => ("extract", Brush, true, Changes),
+            C::Screenshot { .. } => ("screenshot", Output, false, Nothing),
+            C::ExportMovie { .. } => ("export-movie", Output, false, Nothing),
+            C::RunKernel { .. } => ("run-kernel", Tools, true, Changes),
+            C::RunFilter { .. } => ("run-filter", Tools, true, Changes),
+            C::Components { .. } => ("components", Analysis, true, Changes),
+            C::ClearComponents => ("clear-components", Analysis, false, Changes),
+            C::ExportComponents { .. } => ("export-components", Analysis, false, Nothing),
+            C::ChannelStats => ("channel-stats", Analysis, true, Nothing),
+            C::AddRulerPoint { .. } => ("add-ruler-point", Analysis, false, Overlay),
+            C::FinishRuler => ("finish-ruler", Analysis, false, Overlay),
+            C::DeleteRuler { .. } => ("delete-ruler", Analysis, false, Overlay),
+            C::ExportRulers { .. } => ("export-rulers", Analysis, false, Nothing),
+            C::WindowScreenshot { .. } => ("window-screenshot", Window, false, Nothing),
+            C::ResizeWindow { .. } => ("resize-window", Window, false, Nothing),
+            C::MinimizeWindow { .. } => ("minimize-window", Window, false, Nothing),
+            C::Drag { .. } => ("drag", Window, false, Nothing),
+            C::Key { .. } => ("key", Window, false, Nothing),
+            C::Quit => ("quit", Window, false, Nothing),
+            C::ShowPanel { .. } => ("show-panel", Window, false, Nothing),
+        };
+        CommandInfo {
+            name,
+            area,
+            job,
+            effect,
+        }
+    }
+
+    /// The command's name (its script `"action"`).
+    pub fn name(&self) -> &'static str {
+        self.info().name
+    }
+
+    /// Whether it runs as a job off the UI thread ([`super::AppState::prepare`]).
+    pub fn is_job(&self) -> bool {
+        self.info().job
+    }
+
+    /// Whether only the desktop window can run it.
+    pub fn needs_window(&self) -> bool {
+        self.info().area == Area::Window
+    }
+
+    /// Whether it renders the view (screenshots, movies), so needs a GL context.
+    pub fn needs_gl(&self) -> bool {
+        self.info().area == Area::Output
+    }
+
     /// Whether the command needs no redraw: it only looks (screenshots, saving) or changes
     /// what is drawn over the view (rulers), and leaves the rendered scene as it was. Whether
     /// it changes what a save would write is [`Self::keeps_project`].
     pub fn keeps_scene(&self) -> bool {
-        matches!(
-            self,
-            AppCommand::Screenshot { .. }
-                | AppCommand::SaveMask { .. }
-                | AppCommand::SelectChannel { .. }
-                | AppCommand::SetBrush { .. }
-                | AppCommand::WindowScreenshot { .. }
-                | AppCommand::ShowPanel { .. }
-                | AppCommand::ResizeWindow { .. }
-                | AppCommand::MinimizeWindow { .. }
-                | AppCommand::Quit
-                | AppCommand::Drag { .. }
-                | AppCommand::Key { .. }
-                | AppCommand::SaveProject { .. }
-                | AppCommand::ExportMovie { .. }
-                | AppCommand::ExportComponents { .. }
-                | AppCommand::ChannelStats
-                | AppCommand::AddRulerPoint { .. }
-                | AppCommand::FinishRuler
-                | AppCommand::DeleteRuler { .. }
-                | AppCommand::ExportRulers { .. }
-        )
+        self.info().effect != Effect::Changes
     }
 
     /// Whether the command changes nothing the user would lose by closing without saving
     /// (`AppState::modified` stays as it was): [`Self::keeps_scene`] less the ruler edits,
     /// which projects save.
     pub fn keeps_project(&self) -> bool {
-        self.keeps_scene()
-            && !matches!(
-                self,
-                AppCommand::AddRulerPoint { .. }
-                    | AppCommand::FinishRuler
-                    | AppCommand::DeleteRuler { .. }
-            )
+        self.info().effect == Effect::Nothing
     }
 }
 
@@ -445,6 +545,153 @@ fn default_size() -> [u32; 2] {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    /// One command of every kind (`info`'s match makes the compiler ask for a row of each;
+    /// this list is what checks the rows against the serde names).
+    fn one_of_each() -> Vec<AppCommand> {
+        use AppCommand as C;
+        let p = || PathBuf::from("x");
+        vec![
+            C::LoadDemo { channels: 2 },
+            C::Load { paths: vec![p()] },
+            C::OpenProject { path: p() },
+            C::SaveProject { path: p() },
+            C::SelectChannel { index: 0 },
+            C::SetVisible {
+                channel: 0,
+                visible: true,
+            },
+            C::SetProperty {
+                channel: None,
+                property: "gamma".into(),
+                value: 1.0.into(),
+            },
+            C::SetChannelSettings {
+                channel: 0,
+                settings: Box::default(),
+            },
+            C::SetGroup {
+                group: 0,
+                mix: None,
+                tone: None,
+                visible: None,
+                name: None,
+            },
+            C::AddGroup,
+            C::MoveChannel {
+                channel: 0,
+                group: 0,
+                position: 0,
+            },
+            C::Orbit { dx: 1.0, dy: 0.0 },
+            C::Pan { dx: 1.0, dy: 0.0 },
+            C::Zoom { factor: 2.0 },
+            C::SetView {
+                mix: None,
+                background: None,
+                tone: None,
+                fog: None,
+                perspective: None,
+                aov: None,
+            },
+            C::ResetView,
+            C::Paint {
+                mode: crate::segment::SelectMode::Select,
+                r1: 1.0,
+                r2: 2.0,
+                points: Vec::new(),
+                iterations: 1,
+                threshold: 0.1,
+                params: None,
+            },
+            C::Undo,
+            C::Redo,
+            C::SaveMask { path: p() },
+            C::SetBrush {
+                brush: Default::default(),
+            },
+            C::AutoThreshold,
+            C::Extract { delete: false },
+            C::Screenshot { path: p() },
+            C::ExportMovie {
+                dir: p(),
+                frames: 2,
+                degrees: 90.0,
+                axis: MovieAxis::Y,
+            },
+            C::RunKernel {
+                source: String::new(),
+                name: "k.cl".into(),
+                channel: None,
+            },
+            C::RunFilter {
+                builtin: "box".into(),
+                channel: None,
+            },
+            C::Components {
+                threshold: 0.0,
+                connectivity: 26,
+                min_size: None,
+                max_size: None,
+                selection: false,
+            },
+            C::ClearComponents,
+            C::ExportComponents { path: p() },
+            C::ChannelStats,
+            C::AddRulerPoint {
+                x: 0.0,
+                y: 0.0,
+                kind: crate::analysis::rulers::RulerKind::Line,
+                pick: Default::default(),
+            },
+            C::FinishRuler,
+            C::DeleteRuler { index: 0 },
+            C::ExportRulers { path: p() },
+            C::WindowScreenshot { path: p() },
+            C::ResizeWindow {
+                width: 1,
+                height: 1,
+            },
+            C::MinimizeWindow { minimized: true },
+            C::Drag {
+                from: [0.0; 2],
+                to: [1.0; 2],
+                button: "left".into(),
+                steps: 1,
+            },
+            C::Key {
+                key: "a".into(),
+                ctrl: false,
+                shift: false,
+            },
+            C::Quit,
+            C::ShowPanel {
+                panel: "view".into(),
+            },
+        ]
+    }
+
+    #[test]
+    fn every_name_is_its_script_action_and_every_command_round_trips() {
+        let all = one_of_each();
+        let mut names: Vec<&str> = all.iter().map(|c| c.name()).collect();
+        for c in &all {
+            let v = serde_json::to_value(c).unwrap();
+            assert_eq!(v["action"], c.name(), "{c:?}");
+            assert_eq!(&serde_json::from_value::<AppCommand>(v).unwrap(), c);
+            // Window commands neither run as jobs nor change the scene.
+            if c.needs_window() {
+                assert!(!c.is_job() && c.keeps_project(), "{}", c.name());
+            }
+        }
+        names.sort();
+        names.dedup();
+        assert_eq!(
+            names.len(),
+            all.len(),
+            "one sample per command, no name twice"
+        );
+    }
 
     #[test]
     fn parses_the_documented_form() {

@@ -5,11 +5,10 @@
 
 pub mod analysis;
 mod command;
-pub mod desktop;
 pub mod jobs;
 mod state;
 
-pub use command::{AppCommand, MovieAxis, Script};
+pub use command::{AppCommand, Area, CommandInfo, Effect, MovieAxis, Script};
 pub use state::{
     check_movie, movie_camera, movie_frame_path, AppState, BrushTool, CommandOutcome, KernelReport,
     OpenedProject,

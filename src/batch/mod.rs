@@ -115,8 +115,8 @@ fn desktop(cli: &Cli, assets: &Assets) -> anyhow::Result<()> {
             "the desktop window needs a display (DISPLAY is unset): run it under X (or Xvfb), or use a headless subcommand, e.g. `fluorender render --demo -o demo.png` (see --help)"
         );
     }
-    crate::app::desktop::run(
-        crate::app::desktop::DesktopOptions {
+    crate::desktop::run(
+        crate::desktop::DesktopOptions {
             files: d.files.clone(),
             script: d.script.clone(),
             exit_after_frames: d.exit_after_frames,

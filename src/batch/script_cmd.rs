@@ -36,11 +36,7 @@ pub(super) fn run(cli: &Cli, args: &ScriptArgs, assets: &Assets) -> anyhow::Resu
     state.cl_device = cli.cl_device.clone();
     let mut log = Vec::new();
     for (i, cmd) in script.actions.iter().enumerate() {
-        if matches!(
-            cmd,
-            crate::app::AppCommand::Screenshot { .. } | crate::app::AppCommand::ExportMovie { .. }
-        ) && gpu.is_none()
-        {
+        if cmd.needs_gl() && gpu.is_none() {
             gpu = Some(GpuContext::headless(backend)?);
         }
         let outcome = state

@@ -3,7 +3,7 @@
 //! Each panel is a function `*_ui(ui, app, st, out)`: it reads the [`AppState`], keeps its own
 //! widget state in [`UiState`], and pushes the [`AppCommand`]s the user asked for onto `out`.
 //! Panels never call GL and never change the state themselves; the desktop loop
-//! (`app::desktop`) applies the commands, so a panel's effect is exactly what a script line
+//! ([`crate::desktop`]) applies the commands, so a panel's effect is exactly what a script line
 //! would do.
 
 pub mod analysis;

@@ -1,19 +1,15 @@
-//! The tool commands of the state: kernels and built-in filters (off the UI thread), project
-//! saves, and rotation movies.
+//! OpenCL kernels and built-in filters on a channel (jobs): the result becomes a channel next
+//! to its source, FluoRender's `_CL`; build errors are kept at the lines of the source.
 
 use super::{AppState, CommandOutcome};
 use crate::app::jobs::{Apply, JobCtx, Work};
-use crate::app::{AppCommand, MovieAxis};
+use crate::app::AppCommand;
 use crate::compute::filter::user::{build_messages, BuildMessage};
 use crate::compute::filter::{
     filter_volume, resolve_backend, BuiltinFilter, FilterError, FilterKernel, FilterOptions,
 };
 use crate::compute::Backend;
-use crate::gpu::GpuContext;
-use crate::render::volume_renderer::VolumeRenderer;
-use crate::scene::{Camera, SceneChannel};
-use anyhow::bail;
-use std::path::{Path, PathBuf};
+use crate::scene::SceneChannel;
 use std::sync::Arc;
 
 /// What the last kernel or filter run did.
@@ -32,114 +28,30 @@ pub struct KernelReport {
     pub source: String,
 }
 
-/// The project the scene was opened from (or last saved as) and which channel shows each of
-/// its volumes.
-#[derive(Clone, Debug)]
-pub struct OpenedProject {
-    /// The project, unknown keys included.
-    pub project: crate::project::Project,
-    /// For each project volume, its channel (`None`: its data was missing).
-    pub channel_of_volume: Vec<Option<usize>>,
-}
-
-/// The camera of frame `i` of a movie of `frames` frames turning `degrees` about `axis` from
-/// `start` (frame 0 is `start`; the last frame stops one step short of `degrees`, so a 360°
-/// movie loops).
-pub fn movie_camera(start: &Camera, axis: MovieAxis, degrees: f64, frames: u32, i: u32) -> Camera {
-    let a = degrees * i as f64 / frames.max(1) as f64;
-    let mut c = start.clone();
-    match axis {
-        MovieAxis::Y => c.orbit(a, 0.0),
-        MovieAxis::X => c.orbit(0.0, a),
-        MovieAxis::Z => c.roll(a),
-    }
-    c
-}
-
-/// The file of frame `i` of a movie in `dir`.
-pub fn movie_frame_path(dir: &Path, i: u32) -> PathBuf {
-    dir.join(format!("frame_{i:04}.png"))
-}
-
-/// Checks a movie's parameters.
-pub fn check_movie(frames: u32, degrees: f64) -> anyhow::Result<()> {
-    if !(1..=100_000).contains(&frames) {
-        bail!("export-movie: {frames} frames is outside 1..=100000");
-    }
-    if !degrees.is_finite() {
-        bail!("export-movie: {degrees}° is not a number");
-    }
-    Ok(())
-}
-
 impl AppState {
-    /// Remembers the project the scene was just loaded from.
-    pub(super) fn remember_project(
-        &mut self,
-        project: crate::project::Project,
-        channel_of_volume: Vec<Option<usize>>,
-    ) {
-        self.data_files.clear();
-        for (v, c) in project.volumes.iter().zip(&channel_of_volume) {
-            if let (Some(c), Some(path)) = (c, &v.resolved) {
-                if let Some(ch) = self.scene.channels.get(*c) {
-                    self.data_files.push((
-                        ch.source.clone(),
-                        crate::project::DataFile {
-                            path: path.clone(),
-                            channel: v.cur_chan,
-                            time: v.cur_time,
-                        },
-                    ));
-                }
-            }
-        }
-        self.project = Some(OpenedProject {
-            project,
-            channel_of_volume,
-        });
-    }
-
-    /// The file each channel's voxels were read from, if any (filtered, extracted and demo
-    /// channels have none).
-    pub fn data_files(&self) -> Vec<Option<crate::project::DataFile>> {
-        self.scene
-            .channels
-            .iter()
-            .map(|ch| {
-                self.data_files
-                    .iter()
-                    .find(|(src, _)| Arc::ptr_eq(src, &ch.source))
-                    .map(|(_, d)| d.clone())
-            })
-            .collect()
-    }
-
-    /// The job part of the tool commands, `None` for other commands.
-    pub(super) fn prepare_tool(&self, cmd: &AppCommand) -> Option<anyhow::Result<Work>> {
+    /// The jobs of [`crate::app::Area::Tools`]: a user kernel or a built-in filter on a
+    /// channel.
+    pub(super) fn prepare_tool(&self, cmd: &AppCommand) -> anyhow::Result<Work> {
         match cmd {
             AppCommand::RunKernel {
                 source,
                 name,
                 channel,
-            } => Some(self.prepare_filter(
+            } => self.prepare_filter(
                 FilterKernel::User {
                     file: name.clone(),
                     source: source.clone(),
                 },
                 *channel,
-            )),
-            AppCommand::RunFilter { builtin, channel } => {
-                Some(match BuiltinFilter::from_name(builtin) {
-                    Some(b) => self.prepare_filter(FilterKernel::Builtin(b), *channel),
-                    None => Err(anyhow::anyhow!(
-                        "run-filter: unknown built-in {builtin:?}; one of {}",
-                        BuiltinFilter::ALL.map(|b| b.name()).join(", ")
-                    )),
-                })
-            }
-            AppCommand::SaveProject { path } => Some(Ok(self.prepare_save(path.clone()))),
-            _ => None,
+            ),
+            AppCommand::RunFilter { builtin, channel } => match BuiltinFilter::from_name(builtin) {
+                Some(b) => self.prepare_filter(FilterKernel::Builtin(b), *channel),
+                None => Err(anyhow::anyhow!(
+                    "run-filter: unknown built-in {builtin:?}; one of {}",
+                    BuiltinFilter::ALL.map(|b| b.name()).join(", ")
+                )),
+            },
+            _ => Err(super::misrouted(cmd)),
         }
     }
 
@@ -217,86 +129,6 @@ impl AppState {
                 }
             })
         }))
-    }
-
-    fn prepare_save(&self, path: PathBuf) -> Work {
-        let scene = self.scene.clone();
-        let data = self.data_files();
-        let rulers = super::super::analysis::project_rulers(self);
-        let base = self.project.clone();
-        Box::new(move |ctx: &JobCtx| {
-            ctx.progress(0.0, format!("saving {}", path.display()));
-            let saved = crate::project::save_scene(
-                &scene,
-                &data,
-                &rulers,
-                base.as_ref()
-                    .map(|b| (&b.project, b.channel_of_volume.as_slice())),
-                &path,
-                &|f, m| ctx.progress(f, m),
-            )?;
-            Ok(Box::new(move |s: &mut AppState| {
-                let n = saved.written.len();
-                for (c, d) in &saved.written {
-                    if let Some(ch) = s.scene.channels.get(*c) {
-                        if Arc::ptr_eq(&ch.source, &scene.channels[*c].source) {
-                            s.data_files.push((ch.source.clone(), d.clone()));
-                        }
-                    }
-                }
-                s.project = Some(OpenedProject {
-                    project: saved.project,
-                    channel_of_volume: saved.channel_of_volume,
-                });
-                s.modified = false;
-                Ok(CommandOutcome::text(format!(
-                    "saved the project {} ({} channels{})",
-                    path.display(),
-                    scene.channels.len(),
-                    if n > 0 {
-                        format!(", {n} written as NRRD")
-                    } else {
-                        String::new()
-                    }
-                )))
-            }) as Apply)
-        })
-    }
-
-    /// Renders every frame of a movie (headless scripts; the desktop renders one per UI
-    /// frame) and puts the camera back.
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn export_movie(
-        &mut self,
-        dir: &Path,
-        frames: u32,
-        degrees: f64,
-        axis: MovieAxis,
-        gpu: Option<&GpuContext>,
-        assets: &crate::assets::Assets,
-        renderer: &mut Option<VolumeRenderer>,
-    ) -> anyhow::Result<CommandOutcome> {
-        check_movie(frames, degrees)?;
-        std::fs::create_dir_all(dir)
-            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
-        let start = self.scene.camera.clone();
-        let mut result = Ok(());
-        for i in 0..frames {
-            self.scene.camera = movie_camera(&start, axis, degrees, frames, i);
-            let shot = AppCommand::Screenshot {
-                path: movie_frame_path(dir, i),
-            };
-            if let Err(e) = self.apply_now(&shot, gpu, assets, renderer) {
-                result = Err(e);
-                break;
-            }
-        }
-        self.scene.camera = start;
-        result?;
-        Ok(CommandOutcome::text(format!(
-            "movie: {frames} frames over {degrees}° about {axis:?} in {}",
-            dir.display()
-        )))
     }
 }
 
