@@ -2,6 +2,7 @@
 //! camera, tone mapping). Plain data — no GL. The renderer reads it every frame.
 
 pub mod camera;
+pub mod range;
 pub mod settings;
 
 pub use camera::Camera;
