@@ -724,7 +724,7 @@ pub use crate::scene::settings::COLORMAPS;
 /// Parses a colormap name (or its id).
 pub fn parse_colormap(s: &str) -> Result<u32, String> {
     if let Ok(n) = s.parse::<u32>() {
-        if n <= 8 {
+        if crate::scene::range::COLORMAP.check_id(n).is_ok() {
             return Ok(n);
         }
     }

@@ -6,7 +6,7 @@ use crate::cli::{Cli, RenderArgs};
 use crate::gpu::{window, GlBackend, GpuContext};
 use crate::render::image_out;
 use crate::render::volume_renderer::{FrameStats, RendererSettings, VolumeRenderer};
-use crate::scene::{ColorMode, Scene};
+use crate::scene::{range, ColorMode, Scene};
 use crate::volume::demo::DemoAtlas;
 use anyhow::Context as _;
 use std::collections::HashSet;
@@ -191,17 +191,14 @@ fn apply_flags(
             s.render_mode = m;
         }
         if let Some(g) = args.gamma {
-            if g.is_nan() || g <= 0.0 {
-                return Err(UsageError(format!("--gamma {g} must be positive")).into());
-            }
-            s.gamma3d = g;
+            s.gamma3d = checked("--gamma", &range::GAMMA, g)?;
         }
         if let Some(a) = args.alpha {
-            s.alpha = a.clamp(0.0, 1.0);
+            s.alpha = checked("--alpha", &range::ALPHA, a)?;
         }
         if let Some(i) = args.shadow {
             s.shadow = true;
-            s.shadow_intensity = i.clamp(0.0, 1.0);
+            s.shadow_intensity = checked("--shadow", &range::SHADOW_INTENSITY, i)?;
         }
         if args.shading {
             s.shading = true;
@@ -214,13 +211,17 @@ fn apply_flags(
             s.colormap = c;
         }
         if let Some(r) = args.sample_rate {
-            if r.is_nan() || r <= 0.0 {
-                return Err(UsageError(format!("--sample-rate {r} must be positive")).into());
-            }
-            s.sample_rate = r;
+            s.sample_rate = checked("--sample-rate", &range::SAMPLE_RATE, r)?;
         }
     }
     Ok(())
+}
+
+/// `v` as the model's `range` takes it; a refused value is a usage error of `flag`.
+fn checked(flag: &str, range: &range::Range, v: f64) -> Result<f64, UsageError> {
+    range
+        .check(v)
+        .map_err(|e| UsageError(format!("{flag} {v} {}", e.rule)))
 }
 
 /// Draws the scene to completion; returns (first frame stats, frames, total ms, summed stats).

@@ -90,11 +90,13 @@ pub fn edit_settings(ui: &Ui, s: &mut ChannelSettings) -> bool {
     ch |= ui.checkbox("Invert", &mut s.invert);
     ch |= color_f64(ui, "Colour", &mut s.color);
     if ui.collapsing_header("Transfer function", TreeNodeFlags::DEFAULT_OPEN) {
-        // FluoRender shows 1/gamma3d as "Gamma".
-        let mut g = 1.0 / s.gamma3d.max(1e-6);
+        // FluoRender shows 1/gamma3d as "Gamma"; a value whose inverse is no gamma is ignored.
+        let mut g = 1.0 / s.gamma3d;
         if slider_f64(ui, "Gamma", &mut g, 0.05, 10.0) {
-            s.gamma3d = 1.0 / g.max(0.01);
-            ch = true;
+            if let Ok(v) = crate::scene::range::GAMMA.check(1.0 / g) {
+                s.gamma3d = v;
+                ch = true;
+            }
         }
         ch |= slider_f64(ui, "Low threshold", &mut s.lo_thresh, 0.0, 1.0);
         ch |= slider_f64(ui, "High threshold", &mut s.hi_thresh, 0.0, 1.0);

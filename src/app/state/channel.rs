@@ -3,6 +3,7 @@
 
 use super::{AppState, CommandOutcome};
 use crate::app::AppCommand;
+use crate::scene::range;
 use anyhow::{bail, Context as _};
 
 impl AppState {
@@ -35,7 +36,7 @@ impl AppState {
             }
             AppCommand::SetChannelSettings { channel, settings } => {
                 let c = self.channel(Some(*channel))?;
-                self.scene.channels[c].settings = (**settings).clone();
+                self.scene.channels[c].settings = settings.checked()?;
                 CommandOutcome::text(format!("channel {c}: settings changed"))
             }
             _ => return Err(super::misrouted(cmd)),
@@ -54,19 +55,20 @@ fn flag(property: &str, v: &serde_json::Value) -> anyhow::Result<bool> {
         .with_context(|| format!("{property}: {v} is not true or false"))
 }
 
-/// Sets one render property by name (the properties panel's fields).
+/// Sets one render property by name (the properties panel's fields), checked by the model's
+/// [`range`].
 pub fn set_property(
     s: &mut crate::scene::ChannelSettings,
     property: &str,
     v: &serde_json::Value,
 ) -> anyhow::Result<()> {
     match property {
-        "gamma" => s.gamma3d = num(property, v)?.max(1e-6),
-        "alpha" => s.alpha = num(property, v)?.clamp(0.0, 1.0),
-        "luminance" => s.luminance = num(property, v)?.max(0.0),
+        "gamma" => s.gamma3d = range::GAMMA.check(num(property, v)?)?,
+        "alpha" => s.alpha = range::ALPHA.check(num(property, v)?)?,
+        "luminance" => s.luminance = range::LUMINANCE.check(num(property, v)?)?,
         "lo_thresh" => s.lo_thresh = num(property, v)?,
         "hi_thresh" => s.hi_thresh = num(property, v)?,
-        "sample_rate" => s.sample_rate = num(property, v)?.max(1e-3),
+        "sample_rate" => s.sample_rate = range::SAMPLE_RATE.check(num(property, v)?)?,
         "shading" => s.shading = flag(property, v)?,
         "shadow" => s.shadow = flag(property, v)?,
         "invert" => s.invert = flag(property, v)?,
@@ -78,19 +80,11 @@ pub fn set_property(
             }
         }
         "colormap" => {
-            let id = num(property, v)? as u32;
-            if id > 8 {
-                bail!("colormap: {id} is outside 0..=8");
-            }
+            s.colormap = range::COLORMAP.check_id(num(property, v)? as u32)?;
             s.main_mode = crate::scene::ColorMode::Colormap;
-            s.colormap = id;
         }
         "colormap_proj" => {
-            let id = num(property, v)? as u32;
-            if id > 11 {
-                bail!("colormap_proj: {id} is outside 0..=11 (§2.6: 1 intensity … 10 change since t-1, 11 speed)");
-            }
-            s.colormap_proj = id;
+            s.colormap_proj = range::COLORMAP_PROJ.check_id(num(property, v)? as u32)?;
         }
         "color" => {
             let c: Vec<f64> = v

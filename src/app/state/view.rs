@@ -3,7 +3,6 @@
 
 use super::{AppState, CommandOutcome};
 use crate::app::AppCommand;
-use anyhow::bail;
 
 impl AppState {
     /// The commands of [`crate::app::Area::View`].
@@ -46,10 +45,9 @@ impl AppState {
                     sc.camera.perspective = *p;
                 }
                 if let Some(a) = aov {
-                    if !(1.0..=120.0).contains(a) {
-                        bail!("aov {a}° is outside 1..=120");
-                    }
-                    sc.camera.aov = *a;
+                    sc.camera.aov = crate::scene::range::AOV
+                        .check(*a)
+                        .map_err(|e| anyhow::anyhow!("aov {a}° {}", e.rule))?;
                 }
                 CommandOutcome::text("view settings changed")
             }
