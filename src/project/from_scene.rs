@@ -4,11 +4,10 @@
 
 use super::model::{euler_from_orientation, Enables, Version};
 use super::{
-    project_dir, Container, Layer, Project, ProjectGroup, ProjectSettings, ProjectView,
-    ProjectVolume, Tree,
+    project_dir, Container, Layer, Project, ProjectError, ProjectGroup, ProjectSettings,
+    ProjectView, ProjectVolume, Tree,
 };
 use crate::scene::Scene;
-use anyhow::Context as _;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
@@ -202,7 +201,7 @@ pub fn save_scene(
     base: Option<(&Project, &[Option<usize>])>,
     file: &Path,
     progress: &dyn Fn(f64, String),
-) -> anyhow::Result<SavedProject> {
+) -> Result<SavedProject, ProjectError> {
     let dir = project_dir(file);
     let stem = file
         .file_stem()
@@ -229,8 +228,10 @@ pub fn save_scene(
     let mut written = Vec::new();
     if !missing.is_empty() {
         let folder = dir.join(format!("{stem}_data"));
-        std::fs::create_dir_all(&folder)
-            .with_context(|| format!("cannot create {}", folder.display()))?;
+        std::fs::create_dir_all(&folder).map_err(|source| ProjectError::CreateDataFolder {
+            path: folder.clone(),
+            source,
+        })?;
         for (k, &c) in missing.iter().enumerate() {
             let ch = &scene.channels[c];
             progress(
@@ -246,8 +247,11 @@ pub fn save_scene(
                 path = folder.join(format!("{stem}_{k}.nrrd"));
                 k += 1;
             }
-            crate::io::write_volume(&path, &vol)
-                .with_context(|| format!("cannot write channel {c} to {}", path.display()))?;
+            crate::io::write_volume(&path, &vol).map_err(|source| ProjectError::WriteChannel {
+                channel: c,
+                path: path.clone(),
+                source,
+            })?;
             let d = DataFile {
                 path,
                 channel: 0,
@@ -268,9 +272,10 @@ pub fn save_scene(
     };
     project.file = file.to_path_buf();
     project.view.rulers = rulers.to_vec();
-    project
-        .save(file)
-        .with_context(|| format!("cannot save {}", file.display()))?;
+    project.save(file).map_err(|e| ProjectError::Save {
+        path: file.to_path_buf(),
+        source: Box::new(e),
+    })?;
     Ok(SavedProject {
         project,
         channel_of_volume,

@@ -89,6 +89,35 @@ pub enum ProjectError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// The folder for channels read from no file could not be made ([`save_scene`]).
+    #[error("cannot create {path}")]
+    CreateDataFolder {
+        /// The folder.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A channel read from no file could not be written as NRRD ([`save_scene`]).
+    #[error("cannot write channel {channel} to {path}")]
+    WriteChannel {
+        /// The channel.
+        channel: usize,
+        /// The NRRD file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: crate::io::IoError,
+    },
+    /// Saving a scene failed after its channels were written ([`save_scene`]).
+    #[error("cannot save {path}")]
+    Save {
+        /// The project file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<ProjectError>,
+    },
 }
 
 /// Parses project text; `file` names it in messages and anchors relative data paths.
