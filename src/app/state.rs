@@ -336,6 +336,87 @@ mod tests {
         assert_eq!(all, vec![0, 1, 2, 3]);
     }
 
+    fn one_channel(name: &str) -> crate::scene::SceneChannel {
+        let vol =
+            crate::volume::Volume::new(name, [8, 8, 8], crate::volume::Voxels::U8(vec![100; 512]))
+                .unwrap();
+        crate::scene::SceneChannel {
+            name: name.into(),
+            source: Arc::new(vol),
+            settings: crate::scene::ChannelSettings::with_color([1.0; 3]),
+        }
+    }
+
+    #[test]
+    fn window_commands_are_refused_headless_and_change_nothing() {
+        let mut s = state(2);
+        for cmd in [
+            AppCommand::Quit,
+            AppCommand::Key {
+                key: "b".into(),
+                ctrl: false,
+                shift: false,
+            },
+        ] {
+            let e = apply(&mut s, cmd).unwrap_err().to_string();
+            assert!(e.contains("needs the desktop window"), "{e}");
+        }
+        assert!(!s.modified);
+    }
+
+    #[test]
+    fn a_job_whose_channel_went_meanwhile_changes_nothing() {
+        let mut s = AppState::new(Scene::new(vec![one_channel("v")]), [32, 32]);
+        let cmd = AppCommand::Components {
+            threshold: 0.0,
+            connectivity: 26,
+            min_size: None,
+            max_size: None,
+            selection: false,
+        };
+        assert!(s.prepare(&AppCommand::Undo).is_none(), "not a job");
+        let work = s.prepare(&cmd).unwrap().unwrap();
+        let done = work(&crate::app::jobs::JobCtx::default()).unwrap();
+        s.replace_scene(Scene::new(vec![one_channel("w")]));
+        let e = done(&mut s).unwrap_err().to_string();
+        assert!(e.contains("the scene changed while labelling"), "{e}");
+        assert!(s.analysis.is_none() && s.scene.labels.is_empty());
+    }
+
+    #[test]
+    fn properties_take_the_models_ranges() {
+        let mut s = state(1);
+        let set = |s: &mut AppState, property: &str, value: serde_json::Value| {
+            apply(
+                s,
+                AppCommand::SetProperty {
+                    channel: None,
+                    property: property.into(),
+                    value,
+                },
+            )
+        };
+        let e = set(&mut s, "gamma", 0.0.into()).unwrap_err().to_string();
+        assert_eq!(e, "gamma: 0 must be positive");
+        assert!(set(&mut s, "sample_rate", (-1.0).into()).is_err());
+        set(&mut s, "alpha", 2.0.into()).unwrap();
+        assert_eq!(s.scene.channels[0].settings.alpha, 1.0);
+        let e = set(&mut s, "colormap", 9.into()).unwrap_err().to_string();
+        assert_eq!(e, "colormap: 9 is outside 0..=8");
+        // The panel's whole settings go through the same check.
+        let mut bad = s.scene.channels[0].settings.clone();
+        bad.gamma3d = -1.0;
+        assert!(apply(
+            &mut s,
+            AppCommand::SetChannelSettings {
+                channel: 0,
+                settings: Box::new(bad)
+            }
+        )
+        .is_err());
+        assert!(s.scene.channels[0].settings.gamma3d > 0.0);
+    }
+
     #[test]
     fn a_failed_load_keeps_the_scene() {
         let mut s = state(3);

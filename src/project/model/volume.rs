@@ -553,8 +553,32 @@ fn read_legacy_depth(r: &mut Reader, p: &str, _: Version, v: &mut ProjectVolume)
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn values_outside_the_models_ranges_are_clamped_or_left_at_the_default() {
+        let text = "ver_major=2\nver_minor=34\n[data/volume]\nnum=1\n[data/volume/0]\nname=a\n[data/volume/0/properties]\n3dgamma=0\nalpha=3\nluminance=-1\nsamplerate=-2\ncolormap=12\ncolormap_proj=5\n[views/0/properties]\naov=170\n";
+        let p = crate::project::parse_str(text, std::path::Path::new("x.vrp")).unwrap();
+        let s = &p.volumes[0].settings;
+        let d = ChannelSettings::default();
+        assert_eq!(s.gamma3d, d.gamma3d);
+        assert_eq!(s.alpha, 1.0);
+        assert_eq!(s.luminance, 0.0);
+        assert_eq!(s.sample_rate, d.sample_rate);
+        assert_eq!(s.colormap, d.colormap);
+        assert_eq!(s.colormap_proj, 5);
+        assert_eq!(p.view.camera.aov, 15.0);
+        for key in ["3dgamma=0", "samplerate=-2", "colormap=12", "aov=170"] {
+            assert!(
+                p.warnings.iter().any(|w| w.contains(key)),
+                "{key}: {:?}",
+                p.warnings
+            );
+        }
+        assert_eq!(p.warnings.len(), 4, "{:?}", p.warnings);
+    }
 
     #[test]
     fn every_key_is_listed_once_and_legacy_keys_are_never_written() {
