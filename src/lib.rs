@@ -18,10 +18,16 @@
 //! | [`render`] | renderers over `gpu` | GL |
 //! | [`segment`] | brush strokes → 3-D mask (init, occlusion, diffusion), undo, extract | CL |
 //! | [`analysis`] | connected components, statistics, rulers, channel arithmetic, colocalisation | CL (optional) |
+//! | [`app`] | the application state and the commands that change it (scripts and panels alike) | both (through `render`, `compute`) |
+//! | [`ui`] | imgui panels: read the state, emit commands | no |
+//! | [`desktop`] | the window loop: panels, commands, jobs, progressive drawing | both |
 //! | [`doctor`] | what the machine offers and which paths are used | both |
 //! | [`cli`], [`batch`] | command line and headless commands | both |
 //!
-//! Dependencies point one way: model modules never import `gpu` or `compute`.
+//! Dependencies point one way, down this table's layers: model modules never import `gpu` or
+//! `compute`; `app` imports neither `ui`, `desktop` nor `batch`; `ui` imports `app`;
+//! `desktop` imports both; `batch` dispatches to everything. There are no import cycles
+//! between top-level modules.
 
 pub mod analysis;
 pub mod app;

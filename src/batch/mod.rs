@@ -1,6 +1,35 @@
-//! Headless commands: what each subcommand does, on top of the library.
+//! Headless commands: what each subcommand does, on top of the library. With no subcommand,
+//! [`run`] opens the desktop window ([`crate::desktop`]) after checking its flags.
 //!
-//! One file per command group; `run` only dispatches.
+//! ## Layers
+//!
+//! ```text
+//! main.rs ─► cli::Cli (clap: parse, help text) ─► batch::run (dispatch) ─► one file per group
+//!            render_cmd (render, and the scene every view command builds) · segment_cmd ·
+//!            filter_cmd · analysis_cmd (components, measure, calc, colocalize) · info_cmd ·
+//!            convert_cmd · project_cmd (info, project-info, project-save) · script_cmd ·
+//!            doctor_cmd
+//! errors: cli::UsageError → exit 2, anything else → exit 1 (main.rs)
+//! ```
+//!
+//! This is the layer that turns library errors into messages for a person: flag names
+//! (`--time 3: f.tif has 1 time point(s)`) are added here, the library's errors name files and
+//! values. `anyhow` is used here and in `desktop`/`main`, nowhere below.
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * Every operation of the window also runs here without one (`render`, `segment`, `filter`,
+//!   `components`, `script`, …), with `--json` output where a program reads the result.
+//! * A value outside the model's range is a usage error where the model refuses it
+//!   (`--gamma 0`, `--sample-rate -1`) and clamped where it clamps (`--alpha 2` is 1).
+//!
+//! ## Where it fails (each case has a test)
+//!
+//! * Usage errors exit 2, runtime errors 1, each with one `error:` line (`tests/it/cli.rs`
+//!   `exit_codes`); bad volume files name the file (`tests/it/io_bad.rs`), bad projects the
+//!   line (`tests/it/project.rs`), bad kernels their lines (`tests/it/filter_cli.rs`).
+//! * Without OpenCL every command still runs on Rust
+//!   (`tests/it/cli.rs` `without_any_opencl_platform_the_program_runs_on_rust`).
 
 mod analysis_cmd;
 mod convert_cmd;

@@ -1,11 +1,38 @@
 //! The desktop application: a winit window, imgui panels over the renderer, painting in the
-//! view, long work off the UI thread.
+//! view, long work off the UI thread. It sits above [`crate::app`] and [`crate::ui`] and is the
+//! only part that knows both the window and the panels.
 //!
-//! One UI frame: build the panels (they read the state and emit [`AppCommand`]s), apply the
-//! commands (long ones become [`Job`]s), draw as much of the volume frame as the time budget
-//! allows (`up_time`, FluoRender's progressive streaming), show it, draw imgui over it. The
-//! loop keeps redrawing while a frame, a job or a script is unfinished and waits for input
-//! otherwise.
+//! ## One UI frame
+//!
+//! ```text
+//! synthetic input (script drag/key), one event ─► imgui                              input.rs
+//! panels_ui / view_ui read AppState ─► AppCommands ─┐
+//! next script line (once the last one's frame and job are done) ─┤
+//!                                                   ▼ dispatch
+//!      window commands here · export-movie ─► MovieRecorder (a frame per UI frame)    movie.rs
+//!      jobs ─► Job (one at a time) ─► poll ─► Apply     ·    the rest ─► AppState::apply
+//! draw_volume: render_progressive within up_time ─► display texture ─► imgui over it
+//! FrameTimes (the `ui-frames:` summary of automated runs)                        frame_times.rs
+//! ```
+//!
+//! The loop keeps redrawing while a frame, a job, a movie or a script is unfinished and waits
+//! for input otherwise.
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * One job at a time: a second long command while one runs is refused with a log line
+//!   (FluoRender blocks the UI instead).
+//! * A movie is recorded one capture-quality frame per UI frame, so the window stays
+//!   responsive and Cancel works; headless scripts render it at once.
+//!
+//! ## Where it fails (each case has a test in `tests/it/desktop.rs` or `tests/it/tools.rs`)
+//!
+//! * A missing file on the command line is a usage error (exit 2) before any window opens; a
+//!   file that does not load fails its script action, the run exits 1 naming the file, and
+//!   `quit` closes at once only when nothing changed (`the_window_opens_files_and_reports_bad_ones`).
+//! * A drag with an unknown button or an unknown key name fails that action (`input::tests`).
+//! * Without a window manager (Xvfb) `minimize-window` may be ignored; the test only checks
+//!   the window survives it (`the_window_paints_shows_what_it_renders_and_survives_resizing`).
 
 mod frame_times;
 mod input;

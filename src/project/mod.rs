@@ -1,18 +1,44 @@
 //! FluoRender projects (`.vrp`): read INI (≤ 2.24 and later) and XML (2.34) projects into a
 //! [`Project`] and a [`Scene`], write them back as 2.34 XML (§7 of the reference).
 //!
+//! ## Pipeline
+//!
 //! ```text
-//! bytes ─ sniff ─► tree::parse_ini / tree::parse_xml ─► Tree (sections of key=value strings)
+//! bytes ─ sniff ─► tree::parse_ini / tree::parse_xml ─► Tree (sections of key=value)   tree.rs
 //!                                                        │ Project::from_tree (§7.2, legacy §7.4)
-//!                                                        ▼
-//!        Project { settings, volumes, view, unknown } ── load_scene ─► Scene (io::read_volume)
-//!                                                        │ Project::to_tree
-//!                                                        ▼
-//!                                               Tree::to_xml ─► 2.34 XML file
+//!                                                        ▼                            model/
+//!        Project { settings, volumes, view, unknown } ── resolve_paths (§7.1)        paths.rs
+//!                          │ load_scene ─► Scene (io::read_volume)                   mod.rs
+//!                          │ to_tree: one key table per volume, the view, rulers      model/, rulers.rs
+//!                          ▼
+//!                 Tree::to_xml ─► 2.34 XML file
+//! Scene ─► Project::from_scene / save_scene (channels from no file written as NRRD)  from_scene.rs
 //! ```
-//! Missing data files do not stop a project: the volume is left out of the scene and a message
-//! lists every place it was looked for ([`MissingData`]). Malformed INI lines are reported with
-//! their line numbers ([`tree::BadLine`]) and skipped. This module knows nothing of GL or CL.
+//!
+//! Reading and writing a volume walk one table of its properties keys
+//! (`model/volume.rs`), so a key is added in one place; every key a read does not map is kept
+//! in [`Project::unknown`] and written back, so a round trip loses nothing. This module knows
+//! nothing of GL or CL and returns [`ProjectError`]s.
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * Saving always writes the 2.34 XML layout with HEAD keys, whatever was read, plus the
+//!   spacing as both `res` and `spacing` (HEAD reads one and writes the other).
+//! * Values are checked by the model's ranges ([`crate::scene::range`]): a refused one (a
+//!   gamma or sample rate that is not positive, a colormap id past 8, an angle of view outside
+//!   1–120°) is a warning and the default; alpha and luminance are clamped.
+//! * JSON and POLE projects, mesh and annotation layers and views after the first are not read
+//!   (reported; their keys are kept).
+//!
+//! ## Where it fails (each case has a test in `tests/it/project.rs` or below)
+//!
+//! * A missing data file: the volume is left out of the scene and [`MissingData`] lists every
+//!   place it was looked for; the rest loads (`missing_data_is_reported_and_the_rest_loads`).
+//! * Malformed INI lines are reported with their line numbers ([`tree::BadLine`]) and skipped;
+//!   malformed XML is an error naming `file:line:column`; a file over [`MAX_PROJECT_BYTES`] or
+//!   with no recognisable container is refused (`bad_projects_give_clear_errors`, `tests::bad_input`).
+//! * Out-of-range values (`model::volume::tests`), and a second save of a saved project gives
+//!   the same bytes (`tests::second_save_is_identical`).
 
 mod from_scene;
 pub mod model;

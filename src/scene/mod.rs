@@ -1,5 +1,35 @@
 //! The scene: channels with their render settings, groups, the view (mix mode, background,
-//! camera, tone mapping). Plain data — no GL. The renderer reads it every frame.
+//! camera, tone mapping, fog), masks and component labels. Plain data — no GL. The renderer
+//! reads it every frame; the app, projects and the command line write it.
+//!
+//! ## What lives where
+//!
+//! ```text
+//! Scene { channels: [SceneChannel { name, source: Arc<dyn VoxelSource>, settings }],
+//!         groups, mix, background, camera, tone, fog, masks, labels }            mod.rs
+//!   VoxelSource: dims, sample type, max_value, spacing, read_box(box) — a Volume, a demo
+//!                channel, a lazily read file channel (io::scene_source), t − 1 for 4-D
+//!   ChannelSettings (§2.5 transfer function, colour modes, colormaps, clipping…)  settings.rs
+//!   Range: the valid values of a setting, the one check everyone calls             range.rs
+//!   Camera: FluoRender's orbit camera, model/view/projection, pixel_from_voxel     camera.rs
+//! ```
+//!
+//! [`Scene::from_files`] (in [`crate::io::scene_source`]) builds a scene of files,
+//! [`Scene::demo`] of the embedded atlas; [`SceneChannel::to_volume`] reads a whole channel
+//! for the brush, the analysis jobs and project saves.
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * A channel's voxels are a source read by boxes, so the renderer never needs the whole
+//!   volume in memory (the demo holds only each channel's occupied box).
+//! * A value outside its [`range::Range`] is refused or clamped by the model, not by each
+//!   widget, flag or file reader.
+//!
+//! ## Where it fails (each case has a test)
+//!
+//! * A mask history longer than 64 edits: the renderer uploads the whole mask instead of the
+//!   changed boxes (`mask_tests::dirty_boxes_accumulate_and_expire`).
+//! * A gamma that is not positive, a colormap id past 8: refused (`range::tests`).
 
 pub mod camera;
 pub mod range;

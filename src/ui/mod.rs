@@ -4,7 +4,30 @@
 //! widget state in [`UiState`], and pushes the [`AppCommand`]s the user asked for onto `out`.
 //! Panels never call GL and never change the state themselves; the desktop loop
 //! ([`crate::desktop`]) applies the commands, so a panel's effect is exactly what a script line
-//! would do.
+//! would do. `ui` imports `app` (the commands and the state it reads); `app` knows nothing of
+//! `ui`.
+//!
+//! ## Files
+//!
+//! ```text
+//! menu.rs (File menu, keys) · render_view.rs (the view: rotate, pan, zoom, paint, rulers)
+//! layers.rs (workspace) │ properties.rs · output.rs · view_settings.rs · brush.rs ·
+//! analysis.rs · kernel.rs (the tool tabs) │ status.rs (frame, job, Cancel)
+//! file_dialog.rs · movie.rs (dialogs) ─► AppCommands, or DesktopActions for the loop
+//! ```
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * Values are shown in FluoRender's units (gamma as 1/γ, luminance as (b−1)·256) but the
+//!   ranges are the model's: a 1/γ whose inverse is no gamma is ignored, and the settings a
+//!   panel emits are checked when they are applied.
+//! * A brush stroke is sent once, when the button is released, as one `paint` command.
+//!
+//! ## Where it fails (each case has a test)
+//!
+//! * Idle frames emit nothing, and every drag, click and key emits the command a script line
+//!   would (`tests::panels_emit_the_commands_the_user_asks_for`, no window or GL needed).
+//! * File names match extensions whatever their case (`file_dialog::tests`).
 
 pub mod analysis;
 pub mod brush;

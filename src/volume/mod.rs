@@ -4,6 +4,34 @@
 //! dims, spacing with unit, samples (u8 / u16 / f32 — float stays float), `max_value` and the
 //! derived `scalar_scale` that maps stored values to the normalized intensities every
 //! threshold, offset and brush parameter is expressed in.
+//!
+//! ## What lives where
+//!
+//! ```text
+//! DatasetInfo / ChannelInfo: what a file's headers say (no voxels)   dataset.rs  ◄─ io::open
+//!        │ io::Dataset::load(c, t)
+//!        ▼
+//! Volume { dims, spacing, unit, Voxels::U8 | U16 | F32, max_value }   mod.rs      ─► scene
+//!   normalized(i) = stored value · scalar_scale (1, 65535/max, 1/max) / type range
+//!   ├─ bricks overlapping by one voxel (FluoRender's Texture::build_bricks)  brick.rs ─► render
+//!   ├─ Histogram over the value range                                     histogram.rs
+//!   └─ Mask (u8, a selection), LabelVolume (u32 component ids)            mod.rs
+//! DemoAtlas: the procedural many-channel brain, one channel at a time    demo.rs
+//! ```
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * Float channels stay float (FluoRender converts them to 16-bit): `max_value` is the
+//!   scanned maximum and `scalar_scale` 1/max.
+//! * Volumes are values shared by `Arc`: filters and extraction make new ones.
+//!
+//! ## Where it fails (each case has a test)
+//!
+//! * Samples that do not fill the dims are refused ([`VolumeError::WrongLength`],
+//!   `volume_tests::scalar_scale_follows_fluorender`).
+//! * A float channel with nothing above 0 gets `max_value` 1, so its scale stays finite
+//!   (`volume_tests::an_empty_float_channel_has_max_value_1`).
+//! * A volume smaller than the brick size is one brick (`brick::tests`).
 
 pub mod brick;
 pub mod color;
@@ -314,6 +342,13 @@ mod volume_tests {
         let vf = Volume::new("c", [2, 1, 1], Voxels::F32(vec![0.5, 2.0])).unwrap();
         assert_eq!(vf.normalized(0), 0.25);
         assert!(Volume::new("d", [3, 1, 1], Voxels::U8(vec![0])).is_err());
+    }
+
+    #[test]
+    fn an_empty_float_channel_has_max_value_1() {
+        let v = Volume::new("e", [3, 1, 1], Voxels::F32(vec![0.0, -2.0, f32::NAN])).unwrap();
+        assert_eq!(v.max_value, 1.0);
+        assert!(v.scalar_scale().is_finite());
     }
 }
 

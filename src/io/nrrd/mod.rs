@@ -25,7 +25,7 @@
 //! | `mod.rs` | the scalar types, encodings and the parsed header ([`NrrdHeader`]) |
 //! | `header.rs` | [`read_header`]: the text header, checked against the data file's length |
 //! | `read.rs` | [`NrrdReader`]: the data stream (raw, gzip, bzip2, ASCII) into voxels, masks, labels |
-//! | `write.rs` | [`write`]: a header and little-endian data, attached or detached (`.nhdr`) |
+//! | `write.rs` | [`write()`]: a header and little-endian data, attached or detached (`.nhdr`) |
 
 mod header;
 mod read;

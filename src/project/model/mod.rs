@@ -6,7 +6,7 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `mod.rs` | the types, the key [`Reader`] (what was consumed, warnings), enum ids, the camera's Euler angles, [`Project::from_tree`] / [`Project::to_tree`] |
+//! | `mod.rs` | the types, the key `Reader` (what was consumed, warnings), enum ids, the camera's Euler angles, [`Project::from_tree`] / [`Project::to_tree`] |
 //! | `volume.rs` | `[data/volume/N]`: one table of the properties keys that reading and writing both walk |
 //! | `view.rs` | `/settings` and the first view: layers and groups, camera, overlays (rulers in [`super::rulers`]) |
 
