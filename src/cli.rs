@@ -575,8 +575,9 @@ pub struct RenderArgs {
     /// Time point of the inputs (0-based).
     #[arg(long, default_value_t = 0, value_name = "T")]
     pub time: usize,
-    /// Also write the RGBA32F output buffer (before the view's adjustment, top row first) as a
-    /// 4-channel float TIFF, for quantitative checks.
+    /// Also write the image in float as a 4-channel TIFF (top row first), for quantitative
+    /// checks: R, G, B the finished image over the background (the base buffer, as
+    /// FluoRender's 32-bit capture), A the data's coverage (the output buffer's alpha).
     #[arg(long, value_name = "OUT.tif")]
     pub float: Option<PathBuf>,
     /// Render the embedded demo atlas (procedural clonal units in a 256×256×128 brain); the

@@ -45,6 +45,8 @@ mod io_roundtrip;
 mod io_tiff;
 #[path = "it/kernels.rs"]
 mod kernels;
+#[path = "it/output_paths.rs"]
+mod output_paths;
 #[path = "it/project.rs"]
 mod project;
 #[path = "it/render_target.rs"]

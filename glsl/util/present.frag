@@ -1,10 +1,11 @@
 #version 330 core
 // @vertex util/fullscreen.vert
-// Shows the base buffer in the desktop window: the premultiplied image over the background,
-// opaque, in linear light (the imgui renderer encodes sRGB on output, so the window gets the
-// same 8-bit values a headless PNG has).
+// Shows the base buffer in the desktop window. The base buffer is already opaque over the
+// background (cleared to (bg, 1), the output blended on with SRC_ALPHA / ONE_MINUS_SRC_ALPHA,
+// reference §2.15): its RGB is the image, as FluoRender's ReadPixels copies it, so nothing is
+// composited here. In linear light (the imgui renderer encodes sRGB on output, so the window
+// gets the same 8-bit values a headless PNG has).
 uniform sampler2D tex0;
-uniform vec3 background;
 in vec2 v_uv;
 out vec4 frag_color;
 
@@ -13,8 +14,6 @@ vec3 to_linear(vec3 c) {
 }
 
 void main() {
-    vec4 c = textureLod(tex0, v_uv, 0.0);
-    float a = clamp(c.a, 0.0, 1.0);
-    vec3 rgb = clamp(c.rgb + background * (1.0 - a), 0.0, 1.0);
+    vec3 rgb = clamp(textureLod(tex0, v_uv, 0.0).rgb, 0.0, 1.0);
     frag_color = vec4(to_linear(rgb), 1.0);
 }

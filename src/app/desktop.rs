@@ -664,8 +664,6 @@ impl Core<'_> {
         gpu.set_blend(None);
         g.present.use_program();
         g.present.set_i32("tex0", 0);
-        let bg = self.state.scene.background.map(|v| v as f32);
-        g.present.set_vec3("background", bg);
         r.base().color.bind(0);
         g.quad.draw(glow::TRIANGLES, 0, 3);
         crate::gl_check!(gpu.gl())?;

@@ -501,13 +501,7 @@ impl AppState {
                 let r = renderer.as_mut().context("no renderer")?;
                 let st = r.render(gpu, &self.scene)?;
                 let px = r.base().read_rgba_f32();
-                let bg = self.scene.background.map(|v| v as f32);
-                image_out::write_png(
-                    path,
-                    &image_out::premultiplied_to_rgba8(&px, w, h, bg),
-                    w,
-                    h,
-                )?;
+                image_out::write_png(path, &image_out::base_to_rgba8(&px, w, h), w, h)?;
                 CommandOutcome::text(format!(
                     "screenshot {} ({} bricks, {:.0} ms)",
                     path.display(),

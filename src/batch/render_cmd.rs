@@ -447,9 +447,9 @@ pub(super) fn run(cli: &Cli, args: &RenderArgs, assets: &Assets) -> anyhow::Resu
         let budget = args.budget_ms.map(|ms| Duration::from_secs_f64(ms / 1e3));
         let drawn = draw(&gpu, &mut r, &scene, budget)?;
         let px = r.base().read_rgba_f32();
-        let rgba = image_out::premultiplied_to_rgba8(&px, w, h, scene.background.map(|c| c as f32));
+        let rgba = image_out::base_to_rgba8(&px, w, h);
         if let Some(path) = &args.float {
-            write_float(path, &r.output().read_rgba_f32(), w, h)?;
+            write_float(path, &float_image(&px, &r.output().read_rgba_f32()), w, h)?;
         }
         if let Some(dir) = &args.movie {
             write_movie(&gpu, &mut r, &scene, budget, dir, args)?;
@@ -482,7 +482,7 @@ fn write_movie(
         s.camera = crate::app::movie_camera(&scene.camera, args.axis, args.degrees, args.frames, i);
         draw(gpu, r, &s, budget)?;
         let px = r.base().read_rgba_f32();
-        let rgba = image_out::premultiplied_to_rgba8(&px, w, h, s.background.map(|c| c as f32));
+        let rgba = image_out::base_to_rgba8(&px, w, h);
         image_out::write_png(&crate::app::movie_frame_path(dir, i), &rgba, w, h)?;
     }
     if !args.json {
@@ -495,6 +495,17 @@ fn write_movie(
         );
     }
     Ok(())
+}
+
+/// The pixels of `--float`: the base buffer's RGB — the finished image over the background,
+/// what FluoRender's 32-bit capture reads from its final buffer — and, as A, the output
+/// buffer's alpha (how much the data covers the pixel, before the view's adjustment).
+fn float_image(base: &[f32], output: &[f32]) -> Vec<f32> {
+    let mut px = base.to_vec();
+    for (p, o) in px.chunks_exact_mut(4).zip(output.chunks_exact(4)) {
+        p[3] = o[3];
+    }
+    px
 }
 
 /// Writes RGBA f32 pixels (bottom row first, as GL reads) as a 4-channel float TIFF, top row

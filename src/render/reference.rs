@@ -378,8 +378,20 @@ fn channel_tone(
     std::array::from_fn(|i| c[i] * (1.0 - e[i]) + e[i] * (1.0 - 1.0 / (c[i] + 1.0)))
 }
 
-/// Renders the scene to the base image (RGBA over the background), bottom row first.
+/// Renders the scene to the base image (RGBA over the background), bottom row first. Its RGB
+/// is the finished image: every output (PNG, float, window) shows it as it is.
 pub fn render(scene: &Scene, settings: &RendererSettings, w: u32, h: u32) -> ImageF64 {
+    render_with_output(scene, settings, w, h).1
+}
+
+/// [`render`], with the output buffer (all channels, before the view's adjustment) it
+/// composited onto the background: (output, base).
+pub fn render_with_output(
+    scene: &Scene,
+    settings: &RendererSettings,
+    w: u32,
+    h: u32,
+) -> (ImageF64, ImageF64) {
     let mut output = ImageF64::new(w, h);
     // The same units, in the same order, as the GL renderer.
     let units = super::volume_renderer::plan_units_for_reference(scene);
@@ -434,5 +446,5 @@ pub fn render(scene: &Scene, settings: &RendererSettings, w: u32, h: u32) -> Ima
         }
         out[3] = a2 * a2 + (1.0 - a2);
     }
-    base
+    (output, base)
 }

@@ -47,7 +47,7 @@ fn check(name: &str) {
     };
     let mut r = VolumeRenderer::new(&gpu, &disk_assets(), SIZE, SIZE, settings).unwrap();
     r.render(&gpu, &scene).unwrap();
-    let actual = image_out::premultiplied_to_rgba8(&r.base().read_rgba_f32(), SIZE, SIZE, [0.0; 3]);
+    let actual = image_out::base_to_rgba8(&r.base().read_rgba_f32(), SIZE, SIZE);
     let golden = repo().join("tests/golden").join(format!("{name}.png"));
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         image_out::write_png(&golden, &actual, SIZE, SIZE).unwrap();
