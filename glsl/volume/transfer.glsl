@@ -21,3 +21,17 @@ vec2 fr_transfer(float x, float g, vec4 loc2, vec4 loc3, vec4 loc17, vec4 loc18)
     }
     return vec2(0.0);
 }
+
+// FluoRender's VOL_COMMON_TRANSFER_FUNCTION_CALC, run by the colormap colour mode: the tf again,
+// from the value VOL_TRANSFER_FUNCTION left in v.x. Inside the thresholds that value carries the
+// soft ramp and boundary factors, so the result is `tf` itself; outside them v.x is only scaled,
+// so a voxel the transfer function dropped still gets a tf here (2.34's colormapped MIP encodes
+// it, §2.10). `tf` is fr_transfer's first component for the same sample.
+float fr_tf_recomputed(float x, float tf, vec4 loc2, vec4 loc3) {
+    float s = loc2.x;
+    x = s < 0.0 ? 1.0 + x * s : x * s;
+    if (x >= loc2.z - loc3.w && (loc2.w >= 1.0 || x <= loc2.w + loc3.w))
+        return tf;
+    float gi = loc3.x;
+    return pow(clamp((x - loc3.y) / (loc3.z - loc3.y), gi < 1.0 ? -(gi - 1.0) * 0.00001 : 0.0, 1.0), gi);
+}

@@ -4,7 +4,8 @@
 // MAIN_COLORMAP / MASK_COLORMAP (colormap mode), MAIN_COMPONENT / MASK_COMPONENT (label colours,
 // with USE_LABEL), COLORMAP_ID, COLORMAP_PROJ (10 and 11 read the brick at t - 1 from tex10),
 // MIP_COLORMAP
-// (MIP with a colormap: encode intensity and colormap value for MAX blending, §2.10).
+// (MIP with a colormap, main or mask mode: encode intensity and colormap value for MAX
+// blending, §2.10).
 #include "volume/transfer.glsl"
 #include "volume/colormap.glsl"
 
@@ -55,14 +56,15 @@ uniform vec4 loc26;       // the volume's physical extent (unit -> physical)
 // The colormap value of §2.6: projections 1 (intensity), 2/3/4 (Z/Y/X), 8 (gradient magnitude)
 // through the range loc6; 5 (time), 6 (radial), 7 (linear), 9 (normal) direct; 10 (intensity
 // delta vs t - 1) and 11 (speed) from v4d as FluoRender's VOL_TRANSFER_FUNCTION_COLORMAP9/10.
-float fr_colormap_value(float tf, float g, vec3 grad, vec3 p, float v4d) {
+// Before the clamp to [0, 1]: FluoRender's `cm_value`, which the colormapped MIP encodes as it is.
+float fr_colormap_value_raw(float tf, float g, vec3 grad, vec3 p, float v4d) {
     vec3 pp = p * loc26.xyz;
 #if COLORMAP_PROJ == 10
     float e10 = max(loc6.z / 10.0, 0.01);
     float d = v4d < 0.0 ? -pow(-v4d, e10) : pow(v4d, e10);
-    return clamp(((d + 1.0) / 2.0 - loc6.x) / loc6.z, 0.0, 1.0);
+    return ((d + 1.0) / 2.0 - loc6.x) / loc6.z;
 #elif COLORMAP_PROJ == 11
-    return clamp((pow(v4d, max(loc6.z, 0.01)) - loc6.x) / loc6.z, 0.0, 1.0);
+    return (pow(v4d, max(loc6.z, 0.01)) - loc6.x) / loc6.z;
 #elif COLORMAP_PROJ == 5
     return clamp(loc24.x / max(loc24.y, 1.0), 0.0, 1.0);
 #elif COLORMAP_PROJ == 6
@@ -87,8 +89,13 @@ float fr_colormap_value(float tf, float g, vec3 grad, vec3 p, float v4d) {
 #else
     val = tf;
 #endif
-    return clamp((val - loc6.x) / loc6.z, 0.0, 1.0);
+    return (val - loc6.x) / loc6.z;
 #endif
+}
+
+// The colormap value in [0, 1], as the colormaps take it.
+float fr_colormap_value(float tf, float g, vec3 grad, vec3 p, float v4d) {
+    return clamp(fr_colormap_value_raw(tf, g, grad, p, v4d), 0.0, 1.0);
 }
 
 float fr_gradient(vec3 tc, out vec3 grad) {
@@ -154,10 +161,41 @@ void main() {
 #endif
 #ifdef MIP_COLORMAP
     {
-        // FluoRender VOL_COLORMAP_MIP encoding: MAX keeps the brightest sample's value in b and,
-        // through the large multipliers, its colormap value in r and g.
-        float cm = fr_colormap_value(tf, g, grad, p.xyz, v4d);
-        frag_color = vec4(256.3 * tf + cm, 1053.1 * tf + cm, tf, tf);
+        // FluoRender 2.34's colormapped MIP (VolShader.cpp, §2.10): MAX keeps the brightest
+        // sample's value in b and, through the large multipliers, its colormap value in r and g.
+        // The colour stage runs before the encode and leaves its factor in tf_val: the main mode
+        // is colormap (single colour is turned into colormap on this path); the colormap mode
+        // recomputes tf from the thresholded value (so voxels outside the thresholds still
+        // reach the encode) and takes cm from it; masked voxels whose mask mode is not colormap
+        // keep cm = 0. Then, where alpha > 0, tf_val = luminance·pa·tf (solid: luminance·tf).
+#ifdef MAIN_COMPONENT
+        bool main_cmap = false;
+#else
+        bool main_cmap = true;
+#endif
+#ifdef MASK_COLORMAP
+        bool mask_cmap = true;
+#else
+        bool mask_cmap = false;
+#endif
+        bool cmap_here = masked ? mask_cmap : main_cmap;
+        float t = tf;
+        float cm = 0.0;
+        if (cmap_here) {
+            t = fr_tf_recomputed(v, tf, loc2, loc3);
+            cm = fr_colormap_value_raw(t, g, grad, p.xyz, v4d);
+        }
+#ifdef SOLID
+        if (alpha > 0.0)
+            t = loc18.z * t;
+        frag_color = vec4(256.3 * t + cm, 1053.1 * t + cm, t, 1.0);
+#else
+        if (alpha > 0.0) {
+            float pa = 1.0 - pow(1.0 - alpha, loc4.w);
+            t = loc18.z * pa * (loc18.y > 1.1 ? 1.0 : t);
+        }
+        frag_color = vec4(256.3 * t + cm, 1053.1 * t + cm, t, t);
+#endif
         return;
     }
 #endif

@@ -117,7 +117,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, aspect: f64) -> Ch
     ChannelPrep {
         gradient: s.shading
             || s.boundary[0] > 0.0
-            || (matches!(s.colormap_proj, 8 | 9 | 11) && u.main_colormap),
+            || (matches!(s.colormap_proj, 8 | 9 | 11) && (u.main_colormap || u.mask_colormap)),
         light: [light.x, light.y, light.z],
         shading: s.shading.then_some((
             [light.x, light.y, light.z],
@@ -254,8 +254,8 @@ fn render_unit(
                             let xp = sample(&prev[bi], b.voxels.size, tc);
                             ctx.v4d = transfer::v4d(u.colormap_proj, x, xp, ctx.grad, cp.spacing);
                         }
-                        let f = if cp.mip && u.main_colormap {
-                            transfer::mip_encode_with(x, g, [p.x, p.y, p.z], u, &ctx)
+                        let f = if transfer::mip_colormap(cp.mip, u) {
+                            transfer::mip_encode_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
                         } else {
                             transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
                         };
@@ -272,7 +272,7 @@ fn render_unit(
                     }
                 }
             }
-            if mip && preps[0].u.main_colormap {
+            if transfer::mip_colormap(mip, &preps[0].u) {
                 acc = transfer::mip_decode(acc, &preps[0].u);
             }
             img.px[(py * w + px) as usize] = acc;

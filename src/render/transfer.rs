@@ -170,6 +170,24 @@ pub fn transfer_tf(x: f64, g: f64, u: &VolumeUniforms) -> f64 {
     }
 }
 
+/// FluoRender's `VOL_COMMON_TRANSFER_FUNCTION_CALC` (the colormap colour mode's second `tf`):
+/// from the value the transfer function left in `v.x` — inside the thresholds `tf` itself
+/// ([`transfer_tf`]'s result, passed in), outside them the scaled value only, so a voxel the
+/// thresholds dropped still gets a tf (2.34's colormapped MIP encodes it, §2.10).
+pub fn transfer_tf_recomputed(x: f64, tf: f64, u: &VolumeUniforms) -> f64 {
+    let s = u.loc2[0];
+    let x = if s < 0.0 { 1.0 + x * s } else { x * s };
+    let (lo, hi, sw) = (u.loc2[2], u.loc2[3], u.loc3[3]);
+    if x >= lo - sw && (hi >= 1.0 || x <= hi + sw) {
+        return tf;
+    }
+    let gi = u.loc3[0];
+    let lo_clamp = if gi < 1.0 { -(gi - 1.0) * 0.00001 } else { 0.0 };
+    ((x - u.loc3[1]) / (u.loc3[2] - u.loc3[1]))
+        .clamp(lo_clamp, 1.0)
+        .powf(gi)
+}
+
 /// §2.6: colormap `id` at `cm` with direction `w`.
 pub fn colormap(id: u32, cm: f64, w: f64, main: [f64; 3], alt: [f64; 3]) -> [f64; 3] {
     let mix = |a: [f64; 3], b: [f64; 3], t: f64| -> [f64; 3] {
@@ -228,10 +246,6 @@ pub fn colormap(id: u32, cm: f64, w: f64, main: [f64; 3], alt: [f64; 3]) -> [f64
     c.map(|v| v.clamp(0.0, 1.0))
 }
 
-fn colormap_value(tf: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> f64 {
-    colormap_value_with(tf, g, [0.0; 3], [0.0, 0.0, 1.0], unit_pos, 0.0, u)
-}
-
 /// The 4-D value `v4d` of the intensity-delta (10) and speed (11) projections from the raw
 /// texture values `v` (time t) and `v_prev` (t − 1) and the gradient `grad` (central
 /// difference / spacing, as [`SampleContext::grad`]); 0 for every other projection.
@@ -250,9 +264,23 @@ pub fn v4d(proj: u32, v: f64, v_prev: f64, grad: [f64; 3], spacing: [f64; 3]) ->
     }
 }
 
-/// §2.6's colormap value, every projection (`grad` and `light` for the normal projection 9,
-/// `v4d` (see [`v4d`]) for the intensity-delta 10 and speed 11 projections).
+/// §2.6's colormap value in [0, 1], every projection (`grad` and `light` for the normal
+/// projection 9, `v4d` (see [`v4d`]) for the intensity-delta 10 and speed 11 projections).
 pub fn colormap_value_with(
+    tf: f64,
+    g: f64,
+    grad: [f64; 3],
+    light: [f64; 3],
+    unit_pos: [f64; 3],
+    v4d: f64,
+    u: &VolumeUniforms,
+) -> f64 {
+    colormap_value_raw(tf, g, grad, light, unit_pos, v4d, u).clamp(0.0, 1.0)
+}
+
+/// [`colormap_value_with`] before the clamp to [0, 1]: FluoRender's `cm_value`, which the
+/// colormapped MIP encodes as it is (projections 5, 6, 7 and 9 are in [0, 1] already).
+pub fn colormap_value_raw(
     tf: f64,
     g: f64,
     grad: [f64; 3],
@@ -267,12 +295,12 @@ pub fn colormap_value_with(
             // VOL_TRANSFER_FUNCTION_COLORMAP9: signed power, then (x + 1) / 2.
             let e = (u.loc6[2] / 10.0).max(0.01);
             let d = v4d.signum() * v4d.abs().powf(e);
-            return (((d + 1.0) / 2.0 - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
+            return ((d + 1.0) / 2.0 - u.loc6[0]) / u.loc6[2];
         }
         11 => {
             // VOL_TRANSFER_FUNCTION_COLORMAP10.
             let e = u.loc6[2].max(0.01);
-            return ((v4d.powf(e) - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
+            return (v4d.powf(e) - u.loc6[0]) / u.loc6[2];
         }
         5 => return (u.time[0] / u.time[1].max(1.0)).clamp(0.0, 1.0),
         6 => {
@@ -301,7 +329,7 @@ pub fn colormap_value_with(
         8 => g,
         _ => tf,
     };
-    ((val - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0)
+    (val - u.loc6[0]) / u.loc6[2]
 }
 
 /// §2.11: the colour of component `label` with id `shuffle`.
@@ -324,29 +352,67 @@ pub fn label_color(label: u32, shuffle: u32) -> [f64; 3] {
     }
 }
 
-/// §2.10: a colormapped MIP sample, encoded for MAX blending.
-pub fn mip_encode(x: f64, g: f64, unit_pos: [f64; 3], u: &VolumeUniforms) -> [f64; 4] {
-    let (tf, _) = transfer(x, g, u);
-    let cm = colormap_value(tf, g, unit_pos, u);
-    [256.3 * tf + cm, 1053.1 * tf + cm, tf, tf]
+/// Whether the colormapped MIP (§2.10) is drawn for these settings: MIP with the main or the
+/// mask colour mode colormap.
+pub fn mip_colormap(mip: bool, u: &VolumeUniforms) -> bool {
+    mip && (u.main_colormap || u.mask_colormap)
 }
 
-/// [`mip_encode`] with the gradient, light and 4-D value of `ctx`.
+/// §2.10: a colormapped MIP sample (unmasked or `masked`), encoded for MAX blending.
+pub fn mip_encode(
+    x: f64,
+    g: f64,
+    masked: bool,
+    unit_pos: [f64; 3],
+    u: &VolumeUniforms,
+) -> [f64; 4] {
+    mip_encode_with(x, g, masked, unit_pos, u, &SampleContext::default())
+}
+
+/// [`mip_encode`] with the gradient, light and 4-D value of `ctx`. As FluoRender 2.34's shader:
+/// the colour stage runs first and leaves its factor in `tf_val`, which the encode writes.
+/// Unmasked samples use the colormap (single colour is turned into colormap on this path,
+/// component colours are not); masked ones only when the mask mode is colormap, else cm = 0.
+/// The colormap mode recomputes tf ([`transfer_tf_recomputed`]) and takes cm from it,
+/// unclamped; then where alpha > 0, `t = luminance·pa·(alpha_power > 1.1 ? 1 : t)` (solid:
+/// `luminance·t`). Written: `(256.3·t + cm, 1053.1·t + cm, t, t)` (solid: alpha 1).
 pub fn mip_encode_with(
     x: f64,
     g: f64,
+    masked: bool,
     unit_pos: [f64; 3],
     u: &VolumeUniforms,
     ctx: &SampleContext,
 ) -> [f64; 4] {
-    let (tf, _) = transfer(x, g, u);
-    let cm = colormap_value_with(tf, g, ctx.grad, ctx.light, unit_pos, ctx.v4d, u);
-    [256.3 * tf + cm, 1053.1 * tf + cm, tf, tf]
+    let (tf, alpha) = transfer(x, g, u);
+    let cmap_here = if masked {
+        u.mask_colormap
+    } else {
+        !u.main_component
+    };
+    let (mut t, mut cm) = (tf, 0.0);
+    if cmap_here {
+        t = transfer_tf_recomputed(x, tf, u);
+        cm = colormap_value_raw(t, g, ctx.grad, ctx.light, unit_pos, ctx.v4d, u);
+    }
+    if u.solid {
+        if alpha > 0.0 {
+            t *= u.loc18[2];
+        }
+        return [256.3 * t + cm, 1053.1 * t + cm, t, 1.0];
+    }
+    if alpha > 0.0 {
+        let pa = 1.0 - (1.0 - alpha).powf(u.opacity_exponent);
+        t = u.loc18[2] * pa * if u.loc18[1] > 1.1 { 1.0 } else { t };
+    }
+    [256.3 * t + cm, 1053.1 * t + cm, t, t]
 }
 
-/// §2.10: the decode pass of a colormapped MIP channel buffer pixel.
+/// §2.10: the decode pass of a colormapped MIP channel buffer pixel: cm from r, g and b, the
+/// colormap range applied a second time (as 2.34), the colormap, `(a < 0.5 ? 2a : 1)`.
 pub fn mip_decode(c: [f64; 4], u: &VolumeUniforms) -> [f64; 4] {
-    let cm = (0.7 * (c[0] - 256.3 * c[2]) + 0.3 * (c[1] - 1053.1 * c[2])).clamp(0.0, 1.0);
+    let cm = 0.7 * (c[0] - 256.3 * c[2]) + 0.3 * (c[1] - 1053.1 * c[2]);
+    let cm = ((cm - u.loc6[0]) / u.loc6[2]).clamp(0.0, 1.0);
     let rb = colormap(u.colormap, cm, u.loc6[3], u.loc9, u.loc16);
     let ap = u.loc18[0].powf(u.loc18[1]);
     let a = c[3];
@@ -611,6 +677,135 @@ mod tests {
         let cm = colormap_value_with(0.0, 0.0, [0.0; 3], [0.0; 3], [0.5; 3], 0.25, &us);
         assert!((cm - 0.25f64.powf(0.5) / 0.5).abs() < 1e-12, "{cm}");
         assert_eq!(v4d(4, 0.6, 0.4, [1.0; 3], [1.0; 3]), 0.0);
+    }
+
+    fn mip_settings() -> ChannelSettings {
+        ChannelSettings {
+            render_mode: RenderMode::Mip,
+            main_mode: ColorMode::Colormap,
+            ..ChannelSettings::default()
+        }
+    }
+
+    fn uniforms_mip(s: &ChannelSettings) -> VolumeUniforms {
+        VolumeUniforms::new(s, 1.0, 1.0)
+    }
+
+    #[test]
+    fn mip_encode_writes_what_the_colour_stage_leaves() {
+        let s = mip_settings();
+        let u = uniforms_mip(&s);
+        let tf = 0.5f64.powf(1.0 / 0.7);
+        // Alpha 1·alpha_power 1: pa = alpha = tf, t = luminance·tf·tf; cm from tf.
+        let e = mip_encode(0.5, 0.0, false, [0.5; 3], &u);
+        let t = tf * tf;
+        assert_eq!(e, [256.3 * t + tf, 1053.1 * t + tf, t, t]);
+        // Transparent (alpha_power 2 > 1.1): t = luminance·pa with pa = tf².
+        let tr = ChannelSettings {
+            alpha_power: 2.0,
+            luminance: 0.5,
+            ..mip_settings()
+        };
+        let e = mip_encode(0.5, 0.0, false, [0.5; 3], &uniforms_mip(&tr));
+        assert_eq!(e[2], 0.5 * (1.0 - (1.0 - tf * tf)));
+        // Solid: t = luminance·tf, alpha 1.
+        let so = ChannelSettings {
+            alpha_enabled: false,
+            luminance: 0.5,
+            ..mip_settings()
+        };
+        let e = mip_encode(0.5, 0.0, false, [0.5; 3], &uniforms_mip(&so));
+        assert_eq!((e[2], e[3]), (0.5 * tf, 1.0));
+    }
+
+    #[test]
+    fn mip_encode_keeps_voxels_outside_the_thresholds() {
+        let s = ChannelSettings {
+            lo_thresh: 0.6,
+            ..mip_settings()
+        };
+        let u = uniforms_mip(&s);
+        assert_eq!(
+            transfer(0.5, 0.0, &u),
+            (0.0, 0.0),
+            "dropped by the thresholds"
+        );
+        // The colormap mode recomputes tf from the scaled value; alpha 0 leaves it as it is.
+        let tf = 0.5f64.powf(1.0 / 0.7);
+        assert_eq!(transfer_tf_recomputed(0.5, 0.0, &u), tf);
+        assert_eq!(
+            mip_encode(0.5, 0.0, false, [0.5; 3], &u),
+            [256.3 * tf + tf, 1053.1 * tf + tf, tf, tf]
+        );
+        // Inside the thresholds the recomputed tf is the tf (soft ramp included).
+        let soft = ChannelSettings {
+            lo_thresh: 0.4,
+            soft_thresh: 0.2,
+            ..mip_settings()
+        };
+        let us = uniforms_mip(&soft);
+        let (t, _) = transfer(0.3, 0.0, &us);
+        assert!(t > 0.0);
+        assert_eq!(transfer_tf_recomputed(0.3, t, &us), t);
+    }
+
+    #[test]
+    fn mip_colormap_by_main_or_mask_mode() {
+        let tf = 0.5f64.powf(1.0 / 0.7);
+        let t = tf * tf;
+        let cm_of = |s: &ChannelSettings, masked: bool| {
+            let e = mip_encode(0.5, 0.0, masked, [0.5; 3], &uniforms_mip(s));
+            e[0] - 256.3 * e[2]
+        };
+        let both = mip_settings();
+        assert!(mip_colormap(true, &uniforms_mip(&both)));
+        assert!(!mip_colormap(false, &uniforms_mip(&both)));
+        // Main colormap, mask single colour: masked voxels encode cm = 0 (t as usual).
+        assert!((cm_of(&both, false) - tf).abs() < 1e-12);
+        assert_eq!(cm_of(&both, true), 0.0);
+        let e = mip_encode(0.5, 0.0, true, [0.5; 3], &uniforms_mip(&both));
+        assert_eq!(e[2], t);
+        // Main single colour, mask colormap: the path is taken; single colour is colormap here.
+        let mask_only = ChannelSettings {
+            main_mode: ColorMode::SingleColor,
+            mask_mode: ColorMode::Colormap,
+            ..mip_settings()
+        };
+        assert!(mip_colormap(true, &uniforms_mip(&mask_only)));
+        assert!((cm_of(&mask_only, false) - tf).abs() < 1e-12);
+        assert!((cm_of(&mask_only, true) - tf).abs() < 1e-12);
+        // Component colours are not a colormap: cm = 0.
+        let comp = ChannelSettings {
+            main_mode: ColorMode::Component,
+            mask_mode: ColorMode::Colormap,
+            ..mip_settings()
+        };
+        assert_eq!(cm_of(&comp, false), 0.0);
+        let neither = ChannelSettings {
+            main_mode: ColorMode::SingleColor,
+            ..mip_settings()
+        };
+        assert!(!mip_colormap(true, &uniforms_mip(&neither)));
+    }
+
+    #[test]
+    fn mip_decode_applies_the_colormap_range_again() {
+        let s = ChannelSettings {
+            colormap_range: [0.2, 0.8],
+            colormap: 5, // monochrome: the colour is cm itself
+            ..mip_settings()
+        };
+        let u = uniforms_mip(&s);
+        let x = 0.7f64;
+        let tf = x.powf(1.0 / 0.7);
+        let e = mip_encode(x, 0.0, false, [0.5; 3], &u);
+        // The encode's cm is unclamped, (tf − 0.2)/0.6; the decode maps it once more.
+        assert!((e[0] - 256.3 * e[2] - (tf - 0.2) / 0.6).abs() < 1e-9);
+        let d = mip_decode(e, &u);
+        let cm = (((tf - 0.2) / 0.6 - 0.2) / 0.6).clamp(0.0, 1.0);
+        let k = 0.705882 * if e[3] < 0.5 { 2.0 * e[3] } else { 1.0 };
+        assert!((d[0] - cm * k).abs() < 1e-9, "{} vs {}", d[0], cm * k);
+        assert!((d[3] - e[3] * 0.705882).abs() < 1e-12);
     }
 
     #[test]

@@ -45,8 +45,12 @@
 //! texture under the same budget; without a t − 1 the current brick is bound there (FluoRender
 //! clamps t − 1 to 0), so the delta and the speed are 0.
 //!
-//! MIP with a colormap uses FluoRender's float encoding (§2.10): the slices write
-//! `(256.3·tf+cm, 1053.1·tf+cm, tf, tf)` under MAX and a decode pass colours the result.
+//! MIP with a colormap (main or mask colour mode) uses FluoRender 2.34's float encoding (§2.10):
+//! the slices write `(256.3·t+cm, 1053.1·t+cm, t, t)` under MAX, `t` the factor the colour stage
+//! leaves (`luminance·pa·tf`), and a decode pass colours the result.
+//!
+//! FluoRender's global `clear_color_bg` (off by default) is not implemented: channel buffers
+//! clear to transparent black and fog fades towards black, as with it off.
 
 use super::denoise::{self, NoiseFilter};
 use super::pool::{PoolStats, TexturePool};
@@ -177,6 +181,30 @@ impl VolumeShaderKey {
                 ..base
             });
         }
+        // The colormapped MIP: main colormap, solid, mask colormap, component main mode.
+        let mip = Self {
+            main_colormap: true,
+            mip_colormap: true,
+            ..base
+        };
+        v.push(mip);
+        v.push(Self { solid: true, ..mip });
+        v.push(Self {
+            main_colormap: false,
+            mask: true,
+            mask_colormap: true,
+            ..mip
+        });
+        v.push(Self {
+            main_colormap: false,
+            main_component: true,
+            label: true,
+            mask: true,
+            mask_colormap: true,
+            colormap_proj: 8,
+            gradient: true,
+            ..mip
+        });
         for colormap_proj in [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11] {
             v.push(Self {
                 main_colormap: true,
@@ -793,7 +821,8 @@ impl VolumeRenderer {
         b: &Brick,
         u: &VolumeUniforms,
     ) -> bool {
-        if !zero_draws_nothing(u) {
+        let mip = scene.channels[c].settings.render_mode == RenderMode::Mip;
+        if !zero_draws_nothing(u, mip) {
             return false;
         }
         if let Some(&e) = self.empty.get(&(c, b.index)) {
@@ -867,7 +896,7 @@ impl VolumeRenderer {
         let s = &scene.channels[c].settings;
         VolumeShaderKey {
             gradient: s.boundary[0] > 0.0
-                || (matches!(s.colormap_proj, 8 | 9 | 11) && u.main_colormap),
+                || (matches!(s.colormap_proj, 8 | 9 | 11) && (u.main_colormap || u.mask_colormap)),
             shading: s.shading,
             fog: scene.fog.enabled,
             clip: s.clip != [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
@@ -877,7 +906,7 @@ impl VolumeRenderer {
             mask_colormap: u.mask_colormap,
             colormap: u.colormap,
             colormap_proj: u.colormap_proj,
-            mip_colormap: s.render_mode == RenderMode::Mip && u.main_colormap,
+            mip_colormap: transfer::mip_colormap(s.render_mode == RenderMode::Mip, u),
             legacy_shading: s.shading && s.legacy_shading.is_some(),
             label: scene.labels.contains_key(&c) && (u.main_component || u.mask_component),
             main_component: u.main_component,
@@ -1084,7 +1113,7 @@ impl VolumeRenderer {
         for &c in &channels {
             let (u, _) = self.uniforms(scene, c);
             let key = Self::channel_key(scene, c, &u);
-            clip &= !key.mip_colormap && zero_draws_nothing(&u);
+            clip &= !key.mip_colormap && zero_draws_nothing(&u, false);
             if self.brick_is_skippable(scene, c, b, &u) {
                 stats.bricks_empty += 1;
                 continue;
@@ -1236,7 +1265,10 @@ impl VolumeRenderer {
         if matches!(unit.kind, UnitKind::Single(_)) && scene.channels[c].settings.shadow {
             self.apply_shadow(gpu, scene, c);
         }
-        let mip_cmap = scene.channels[c].settings.render_mode == RenderMode::Mip && u.main_colormap;
+        let mip_cmap = transfer::mip_colormap(
+            scene.channels[c].settings.render_mode == RenderMode::Mip,
+            &u,
+        );
         if mip_cmap {
             // Decode the colormapped MIP into the second channel buffer.
             let assets = self.assets.clone();
@@ -1351,11 +1383,21 @@ impl VolumeRenderer {
 }
 
 /// Whether a zero sample draws nothing, unmasked and masked (inversion, thresholds and offsets
-/// below zero, solid mode etc. make zero visible).
-fn zero_draws_nothing(u: &VolumeUniforms) -> bool {
+/// below zero, solid mode etc. make zero visible). For a colormapped MIP also its encoded
+/// intensity and alpha must be zero (2.34 encodes voxels outside the thresholds with their
+/// recomputed tf); its colormap value alone, in r and g, is not counted.
+fn zero_draws_nothing(u: &VolumeUniforms, mip: bool) -> bool {
     let zero = transfer::fragment(0.0, 0.0, false, [0.5; 3], u);
     let zero_masked = transfer::fragment(0.0, 0.0, true, [0.5; 3], u);
-    zero.iter().chain(zero_masked.iter()).all(|&v| v == 0.0)
+    let dvr = zero.iter().chain(zero_masked.iter()).all(|&v| v == 0.0);
+    if !transfer::mip_colormap(mip, u) {
+        return dvr;
+    }
+    let enc = transfer::mip_encode(0.0, 0.0, false, [0.5; 3], u);
+    let enc_masked = transfer::mip_encode(0.0, 0.0, true, [0.5; 3], u);
+    dvr && [enc[2], enc[3], enc_masked[2], enc_masked[3]]
+        .iter()
+        .all(|&v| v == 0.0)
 }
 
 fn set_tone(p: &Program, t: &ToneMap) {

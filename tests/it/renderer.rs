@@ -1247,3 +1247,197 @@ fn interactive_frames_draw_into_a_smaller_blend_buffer() {
     assert!(mean < 0.03, "mean change {mean}");
     assert_ne!(full, int, "the interactive frame is not the full one");
 }
+
+/// A 52×16×16 x-ramp: texture value i/51 in voxel column i, so trilinear lookups give the
+/// exact linear value; every sample along a ray of the default view has the same value.
+fn ramp_scene(settings: ChannelSettings) -> Scene {
+    let dims = [52u32, 16, 16];
+    let v: Vec<u8> = (0..16 * 16)
+        .flat_map(|_| (0..52u8).map(|x| 5 * x))
+        .collect();
+    let vol = Volume::new("ramp", dims, Voxels::U8(v)).unwrap();
+    let mut s = Scene::new(vec![SceneChannel {
+        name: "ramp".into(),
+        source: Arc::new(vol),
+        settings,
+    }]);
+    s.tone = ToneMap::identity();
+    s
+}
+
+/// The ramp's texture value seen at pixel (x, y from the top), for pixels well inside the box.
+fn ramp_value(s: &Scene, x: u32, y: u32) -> Option<f64> {
+    let m = s
+        .camera
+        .pixel_from_voxel([52, 16, 16], [1.0; 3], [1.0; 3], W, H)
+        .inverse();
+    let p = m * glam::DVec4::new(x as f64 + 0.5, y as f64 + 0.5, 0.5, 1.0);
+    let (vx, vy) = (p.x / p.w, p.y / p.w);
+    ((1.5..50.5).contains(&vx) && (1.5..14.5).contains(&vy)).then(|| (vx - 0.5) / 51.0)
+}
+
+/// FluoRender 2.34's colormapped MIP of one constant-along-the-ray value `tv` (texture value),
+/// written out from §2.5 and §2.10 for the settings these tests vary (rainbow, no soft threshold,
+/// boundary or offsets; identity 2-D adjustments; black background): the base buffer's RGB.
+fn mip_formula(tv: f64, s: &ChannelSettings) -> [f64; 3] {
+    let tf = tv.powf(1.0 / s.gamma3d);
+    let inside = tv >= s.lo_thresh && (s.hi_thresh >= 1.0 || tv <= s.hi_thresh);
+    // The colour stage: where alpha > 0 it leaves luminance·pa·(alpha_power > 1.1 ? 1 : tf)
+    // with pa = alpha (MIP: opacity exponent 1); a voxel outside the thresholds keeps the
+    // recomputed tf.
+    let alpha = if inside { tf.powf(s.alpha_power) } else { 0.0 };
+    let t = if alpha > 0.0 {
+        s.luminance * alpha * if s.alpha_power > 1.1 { 1.0 } else { tf }
+    } else {
+        tf
+    };
+    let [lo, hi] = s.colormap_range;
+    // Encoded cm from tf, decoded and put through the range a second time.
+    let cm = ((tf - lo) / (hi - lo) - lo) / (hi - lo);
+    let cm = cm.clamp(0.0, 1.0);
+    let rb = [
+        (4.0 * cm - 2.0).clamp(0.0, 1.0),
+        (if cm < 0.5 { 4.0 * cm } else { 4.0 - 4.0 * cm }).clamp(0.0, 1.0),
+        (2.0 - 4.0 * cm).clamp(0.0, 1.0),
+    ];
+    let ap = s.alpha.powf(s.alpha_power);
+    let k = s.luminance * ap * if t < 0.5 { 2.0 * t } else { 1.0 };
+    let a = t * ap;
+    // Onto the black background: SRC_ALPHA with a' = 2a − a².
+    let a2 = (2.0 * a - a * a).clamp(0.0, 1.0);
+    rb.map(|c| c * k * a2)
+}
+
+#[test]
+fn colormapped_mip_encodes_what_the_colour_stage_leaves() {
+    let base = ChannelSettings {
+        render_mode: RenderMode::Mip,
+        main_mode: ColorMode::Colormap,
+        colormap: 0,
+        tone: ToneMap::identity(),
+        ..ChannelSettings::with_color([1.0; 3])
+    };
+    let cases = [
+        ("defaults", base.clone()),
+        (
+            "colormap range 0.2–0.8 (applied twice)",
+            ChannelSettings {
+                colormap_range: [0.2, 0.8],
+                ..base.clone()
+            },
+        ),
+        (
+            "low threshold 0.45 (voxels below it still encoded)",
+            ChannelSettings {
+                lo_thresh: 0.45,
+                ..base.clone()
+            },
+        ),
+        (
+            "transparent, luminance 0.8, alpha 0.5, gamma 1.3",
+            ChannelSettings {
+                alpha_power: 2.0,
+                luminance: 0.8,
+                alpha: 0.5,
+                gamma3d: 1.3,
+                ..base.clone()
+            },
+        ),
+    ];
+    let gpu = headless_gpu(GlBackend::Osmesa);
+    for (name, cs) in cases {
+        let s = ramp_scene(cs.clone());
+        let cpu = reference::render(&s, &settings(256), W, H);
+        let gl = gpu.as_ref().map(|g| gl_render(g, &s, settings(256)));
+        let (mut worst_cpu, mut worst_gl, mut n, mut lit) = (0.0f64, 0.0f64, 0, 0);
+        for y in 0..H {
+            for x in 0..W {
+                let Some(tv) = ramp_value(&s, x, y) else {
+                    continue;
+                };
+                if (tv - cs.lo_thresh).abs() < 0.01 {
+                    continue; // the threshold's step: a pixel may fall either side
+                }
+                let want = mip_formula(tv, &cs);
+                let i = ((H - 1 - y) * W + x) as usize;
+                for c in 0..3 {
+                    worst_cpu = worst_cpu.max((cpu.px[i][c] - want[c]).abs());
+                    if let Some(gl) = &gl {
+                        worst_gl = worst_gl.max((gl[i * 4 + c] as f64 - want[c]).abs());
+                    }
+                }
+                n += 1;
+                lit += usize::from(want.iter().any(|&c| c > 0.05));
+            }
+        }
+        eprintln!("{name}: {n} pixels ({lit} lit), CPU {worst_cpu:.2e}, GL {worst_gl:.2e}");
+        assert!(n > 500 && lit > 100, "{name}: too few pixels checked");
+        assert!(
+            worst_cpu < 1e-6,
+            "{name}: the CPU mirror is off by {worst_cpu}"
+        );
+        // llvmpipe: f32 and 8-bit filter weights.
+        assert!(worst_gl < 0.01, "{name}: the shader is off by {worst_gl}");
+    }
+}
+
+#[test]
+fn colormapped_mip_by_main_or_mask_mode() {
+    use fluorender::scene::ChannelMask;
+    let Some(gpu) = headless_gpu(GlBackend::Osmesa) else {
+        return;
+    };
+    let mask = ball_mask([32, 28, 20], [12.0, 12.0, 9.0], 5.0);
+    let pixel_of_centre = |s: &Scene| {
+        let m = s
+            .camera
+            .pixel_from_voxel([32, 28, 20], [1.0; 3], [1.0; 3], W, H);
+        let p = m * glam::DVec4::new(12.0, 12.0, 9.0, 1.0);
+        let (x, y) = ((p.x / p.w) as u32, (p.y / p.w) as u32);
+        ((H - 1 - y) * W + x) as usize
+    };
+    // Main single colour, mask colormap: the colormapped path (single colour is turned into
+    // colormap there), unlike a plain MIP of the same channel.
+    let mut s = Scene::new(vec![channel(
+        "a",
+        blob_volume([12.0, 12.0, 9.0], 6.0),
+        [1.0, 0.2, 0.1],
+    )]);
+    s.channels[0].settings.render_mode = RenderMode::Mip;
+    s.channels[0].settings.mask_mode = ColorMode::Colormap;
+    s.masks.insert(0, ChannelMask::new(mask.clone()));
+    // Against the reference, on this test's one context (`check` makes its own).
+    let against_reference = |name: &str, s: &Scene| {
+        let gl = gl_render(&gpu, s, settings(256));
+        let (max, mean) = diff(&gl, &reference::render(s, &settings(256), W, H));
+        eprintln!("{name}: max {max:.4}, mean {mean:.5}");
+        assert!(max <= 0.03 && mean <= 3e-4, "{name}: max {max} mean {mean}");
+        gl
+    };
+    let gl = against_reference("mip, mask mode colormap", &s);
+    let plain = {
+        let mut p = s.clone();
+        p.channels[0].settings.mask_mode = ColorMode::SingleColor;
+        gl_render(&gpu, &p, settings(256))
+    };
+    let c = pixel_of_centre(&s);
+    assert!(
+        (gl[c * 4 + 1] - plain[c * 4 + 1]).abs() > 0.05,
+        "mask colormap: the colormapped path is taken ({:?} vs {:?})",
+        &gl[c * 4..c * 4 + 3],
+        &plain[c * 4..c * 4 + 3]
+    );
+    // Main colormap, mask single colour: masked voxels encode cm = 0, so the bright masked
+    // ball decodes to the rainbow's low end (blue) where the colormap of its intensity is red.
+    s.channels[0].settings.main_mode = ColorMode::Colormap;
+    s.channels[0].settings.mask_mode = ColorMode::SingleColor;
+    let masked = against_reference("mip colormap, mask single colour", &s);
+    let unmasked = {
+        let mut u = s.clone();
+        u.masks.clear();
+        gl_render(&gpu, &u, settings(256))
+    };
+    let (m, u) = (&masked[c * 4..c * 4 + 3], &unmasked[c * 4..c * 4 + 3]);
+    assert!(m[2] > 0.2 && m[0] < 0.05, "masked centre is blue: {m:?}");
+    assert!(u[0] > 0.2 && u[2] < 0.05, "unmasked centre is red: {u:?}");
+}
