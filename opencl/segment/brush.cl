@@ -1,7 +1,8 @@
 // Brush segmentation kernels (FluoRender §4.5 init pass with the occlusion test, §4.6
 // diffusion, §4.9 histogram). A line-for-line port of src/segment/field.rs in double
-// precision with contraction off, sampling the data from a plain buffer with our own
-// trilinear filter, so that masks equal the Rust reference voxel for voxel.
+// precision with contraction off, sampling the data from a plain buffer (the occlusion ray
+// with a nearest lookup, as FluoRender binds the brick GL_NEAREST in draw_mask), so that
+// masks equal the Rust reference voxel for voxel.
 //
 // Build options: -D SAMPLE_T=uchar|ushort|float -D SAMPLE_NORM=255.0|65535.0|1.0
 //
@@ -72,30 +73,11 @@ double gradient_voxel(const Vol* v, long x, long y, long z) {
     return scale_gradient(sqrt(gx * gx + gy * gy + gz * gz), P);
 }
 
-double sample_tri(const Vol* v, double3 p) {
+// The texel whose cell holds unit position p (clamp to edge), as texture() on a GL_NEAREST brick.
+double sample_nearest(const Vol* v, double3 p) {
     __global const double* P = v->P;
-    double u0 = p.x * P[47] - 0.5, u1 = p.y * P[48] - 0.5, u2 = p.z * P[49] - 0.5;
-    double f0 = floor(u0), f1 = floor(u1), f2 = floor(u2);
-    long i = (long)f0, j = (long)f1, k = (long)f2;
-    double a = u0 - f0, b = u1 - f1, c = u2 - f2;
-    if (i >= 0 && j >= 0 && k >= 0 && i + 1 < v->nx && j + 1 < v->ny && k + 1 < v->nz) {
-        // Inside: no clamping, the same arithmetic.
-        long o = (k * v->ny + j) * v->nx + i, sy = v->nx, sz = v->nx * v->ny;
-        double d00 = tv(v, o) * (1.0 - a) + tv(v, o + 1) * a;
-        double d10 = tv(v, o + sy) * (1.0 - a) + tv(v, o + sy + 1) * a;
-        double d01 = tv(v, o + sz) * (1.0 - a) + tv(v, o + sz + 1) * a;
-        double d11 = tv(v, o + sz + sy) * (1.0 - a) + tv(v, o + sz + sy + 1) * a;
-        double e0 = d00 * (1.0 - b) + d10 * b;
-        double e1 = d01 * (1.0 - b) + d11 * b;
-        return e0 * (1.0 - c) + e1 * c;
-    }
-    double c00 = tv(v, vidx(v, i, j, k)) * (1.0 - a) + tv(v, vidx(v, i + 1, j, k)) * a;
-    double c10 = tv(v, vidx(v, i, j + 1, k)) * (1.0 - a) + tv(v, vidx(v, i + 1, j + 1, k)) * a;
-    double c01 = tv(v, vidx(v, i, j, k + 1)) * (1.0 - a) + tv(v, vidx(v, i + 1, j, k + 1)) * a;
-    double c11 = tv(v, vidx(v, i, j + 1, k + 1)) * (1.0 - a) + tv(v, vidx(v, i + 1, j + 1, k + 1)) * a;
-    double c0 = c00 * (1.0 - b) + c10 * b;
-    double c1 = c01 * (1.0 - b) + c11 * b;
-    return c0 * (1.0 - c) + c1 * c;
+    long i = (long)floor(p.x * P[47]), j = (long)floor(p.y * P[48]), k = (long)floor(p.z * P[49]);
+    return tv(v, vidx(v, i, j, k));
 }
 
 double gradient_at(const Vol* v, double3 p) {
@@ -109,7 +91,7 @@ double gradient_at(const Vol* v, double3 p) {
         if (a == 0) { hi.x = h; lo.x = l; }
         if (a == 1) { hi.y = h; lo.y = l; }
         if (a == 2) { hi.z = h; lo.z = l; }
-        double d = 0.5 * (sample_tri(v, hi) - sample_tri(v, lo)) / P[44 + a];
+        double d = 0.5 * (sample_nearest(v, hi) - sample_nearest(v, lo)) / P[44 + a];
         g2 += d * d;
     }
     return scale_gradient(sqrt(g2), P);
@@ -173,7 +155,7 @@ bool occluded(const Vol* v, long x, long y, long z) {
         if (!(ray.x >= 0.0 && ray.x <= 1.0 && ray.y >= 0.0 && ray.y <= 1.0 && ray.z >= 0.0 && ray.z <= 1.0))
             break;
         if (clipped(P, ray)) break;
-        double s = sample_tri(v, ray);
+        double s = sample_nearest(v, ray);
         double g = P[36] > 0.5 ? gradient_at(v, ray) : 0.0;
         double c = transfer_tf(s, g, P);
         if (c > th && flag) return true;
@@ -210,7 +192,7 @@ uchar seed_value(const Vol* v, long x, long y, long z, uchar old, Cache* ca) {
     double c = c_tf(v, x, y, z, ca);
     if (P[34] < 0.5) return (c > 0.0 && c > P[29]) ? 255 : 0;
     if (c <= P[29]) return old;
-    if (occluded(v, x, y, z)) return P[35] > 0.5 ? 0 : old;
+    if (occluded(v, x, y, z)) return old;  // 2.34 discards, ortho and perspective alike
     return 255;
 }
 

@@ -178,48 +178,15 @@ impl<'a> Field<'a> {
         0.5 * if s < 0.0 { 1.0 + g * s } else { g * s }
     }
 
-    /// Trilinear sample (clamp to edge) at unit position `p`, as `texture(tex0, p)`.
+    /// Nearest sample (clamp to edge) at unit position `p`: `texture(tex0, p)` on the brick
+    /// FluoRender binds `GL_NEAREST` in `draw_mask` — the texel whose cell holds `p`.
     pub fn sample(&self, p: [f64; 3]) -> f64 {
         let n = dims_f(self.vol);
-        let mut i0 = [0i64; 3];
-        let mut f = [0.0; 3];
-        for a in 0..3 {
-            let u = p[a] * n[a] - 0.5;
-            let fl = u.floor();
-            i0[a] = fl as i64;
-            f[a] = u - fl;
-        }
-        let [nx, ny, nz] = self.vol.dims.map(|d| d as i64);
-        if i0[0] >= 0
-            && i0[1] >= 0
-            && i0[2] >= 0
-            && i0[0] + 1 < nx
-            && i0[1] + 1 < ny
-            && i0[2] + 1 < nz
-        {
-            // Inside: no clamping, the same arithmetic.
-            let b = ((i0[2] * ny + i0[1]) * nx + i0[0]) as usize;
-            let (sy, sz) = (nx as usize, (nx * ny) as usize);
-            let v = |o: usize| self.tv(b + o);
-            let c00 = v(0) * (1.0 - f[0]) + v(1) * f[0];
-            let c10 = v(sy) * (1.0 - f[0]) + v(sy + 1) * f[0];
-            let c01 = v(sz) * (1.0 - f[0]) + v(sz + 1) * f[0];
-            let c11 = v(sz + sy) * (1.0 - f[0]) + v(sz + sy + 1) * f[0];
-            let c0 = c00 * (1.0 - f[1]) + c10 * f[1];
-            let c1 = c01 * (1.0 - f[1]) + c11 * f[1];
-            return c0 * (1.0 - f[2]) + c1 * f[2];
-        }
-        let v = |dx: i64, dy: i64, dz: i64| self.tv(self.idx(i0[0] + dx, i0[1] + dy, i0[2] + dz));
-        let c00 = v(0, 0, 0) * (1.0 - f[0]) + v(1, 0, 0) * f[0];
-        let c10 = v(0, 1, 0) * (1.0 - f[0]) + v(1, 1, 0) * f[0];
-        let c01 = v(0, 0, 1) * (1.0 - f[0]) + v(1, 0, 1) * f[0];
-        let c11 = v(0, 1, 1) * (1.0 - f[0]) + v(1, 1, 1) * f[0];
-        let c0 = c00 * (1.0 - f[1]) + c10 * f[1];
-        let c1 = c01 * (1.0 - f[1]) + c11 * f[1];
-        c0 * (1.0 - f[2]) + c1 * f[2]
+        let i = |a: usize| (p[a] * n[a]).floor() as i64;
+        self.tv(self.idx(i(0), i(1), i(2)))
     }
 
-    /// §2.7 at a unit position (`vol_grad_func` with trilinear samples one texel apart).
+    /// §2.7 at a unit position (`vol_grad_func` with nearest samples one texel apart).
     pub fn gradient_at(&self, p: [f64; 3]) -> f64 {
         let n = dims_f(self.vol);
         let sp = self.vol.spacing;
@@ -305,8 +272,10 @@ impl<'a> Field<'a> {
             return old;
         }
         if self.occluded(x, y, z) {
-            // Ortho discards (keeps the old value); perspective writes 0 (SegShaderCode.h).
-            return if self.perspective { 0 } else { old };
+            // 2.34 discards the fragment in ortho and perspective alike (SegShaderCode.h
+            // `SEG_BODY_INIT_BLEND_HR_ORTHO` / `_PERSP`): the mask keeps its old value
+            // (≤ 2.33's perspective variant wrote 0).
+            return old;
         }
         255
     }

@@ -16,11 +16,11 @@
 //! ```
 //!
 //! Both backends ([`Backend::Rust`], [`Backend::Opencl`] with `opencl/segment/brush.cl`)
-//! evaluate the same formulas in f64 (the kernels use `double`, `FP_CONTRACT OFF`, and do
-//! their own trilinear sampling from a plain buffer instead of a CL image, whose filtering
-//! would round weights) — so on a device with `cl_khr_fp64` the masks are identical; the tests
-//! compare them voxel for voxel. A device without fp64 is refused with a message and the
-//! selector uses Rust.
+//! evaluate the same formulas in f64 (the kernels use `double`, `FP_CONTRACT OFF`, and read
+//! the data from a plain buffer instead of a CL image; the occlusion ray takes the nearest
+//! voxel, as FluoRender binds the brick `GL_NEAREST` in `draw_mask`) — so on a device with
+//! `cl_khr_fp64` the masks are identical; the tests compare them voxel for voxel. A device
+//! without fp64 is refused with a message and the selector uses Rust.
 //!
 //! ## Deliberate differences from FluoRender (pitfalls of reference §12)
 //!
@@ -49,7 +49,8 @@
 //!   silhouette rim, the rim is as dim as the hidden object behind it, a few hidden voxels pass
 //!   the occlusion test and diffusion floods the hidden object from them (FluoRender does the
 //!   same); a stroke inside the silhouette does not leak.
-//! * A huge grow radius asks for `iter·(r2−r1)/200` passes; at most [`MAX_ITERATIONS`] run.
+//! * A huge grow radius asks for `iter·(r2−r1)/200` passes (radii in brush units, truncated);
+//!   at most [`MAX_ITERATIONS`] run.
 //! * Strokes outside the view or the volume: no voxel projects there; the mask is unchanged
 //!   and the dirty box is empty.
 
@@ -280,13 +281,15 @@ impl BrushParams {
 /// would otherwise ask for 50 000 passes per unit of "Grow Rate").
 pub const MAX_ITERATIONS: u32 = 1000;
 
-/// FluoRender's iteration count: `iter · max(1, (r2 − r1)/200)` (radii in pixels), at most
-/// [`MAX_ITERATIONS`].
+/// FluoRender's iteration count (`VolumeSelector::Select`): `iter · max(1, (r2 − r1)/200)`
+/// truncated to an integer (`m_iter` is an `int`), with r1, r2 the brush radii as set, in
+/// brush units (`m_brush_radius1/2`: before pressure, the mode's radius rules and the
+/// data-unit scaling); at most [`MAX_ITERATIONS`].
 pub fn iterations(iter: u32, r1: f64, r2: f64) -> u32 {
     let f = ((r2 - r1) / 200.0).max(1.0);
     let n = iter as f64 * f;
     if n.is_nan() {
         return iter.min(MAX_ITERATIONS);
     }
-    n.round().min(MAX_ITERATIONS as f64) as u32
+    n.trunc().min(MAX_ITERATIONS as f64) as u32
 }

@@ -4,7 +4,7 @@
 use super::field::{work_box, Field};
 use super::history::{changed_box, sub_box, History};
 use super::opencl::ClBrush;
-use super::paint::{mode_radii, BrushUnits, PaintBuffer, Stroke};
+use super::paint::{BrushUnits, PaintBuffer, Stroke};
 use super::rust::{self as rust_backend, read_box, StageTimes};
 use super::threshold::{self, AutoThreshold};
 use super::{iterations, Backend, BrushParams, DerivedParams, SegmentError, SelectMode};
@@ -179,7 +179,7 @@ impl Selector {
         let mut params = self.params;
         params.threshold = 0.0;
         params.ini_thresh = 0.0;
-        let (paint, _, _) = self.paint(view, &probe, &params)?;
+        let paint = self.paint(view, &probe, &params)?;
         let vol = self.volume.clone();
         let work = self.work_for(SelectMode::Select, view, &paint);
         let field = Field::new(
@@ -229,7 +229,7 @@ impl Selector {
         view: &ViewSpec,
         stroke: &Stroke,
         params: &BrushParams,
-    ) -> Result<(PaintBuffer, f64, f64), SegmentError> {
+    ) -> Result<PaintBuffer, SegmentError> {
         let px_per_unit = match stroke.units {
             BrushUnits::Screen => 1.0,
             BrushUnits::Data => view.px_per_world(),
@@ -242,8 +242,7 @@ impl Selector {
             params.use_pressure,
             px_per_unit,
         )?;
-        let (r1, r2) = mode_radii(stroke.mode, stroke.r1, stroke.r2, params.use_size2);
-        Ok((paint, r1 * px_per_unit, r2 * px_per_unit))
+        Ok(paint)
     }
 
     fn work_for(&self, mode: SelectMode, view: &ViewSpec, paint: &PaintBuffer) -> VoxelBox {
@@ -285,7 +284,7 @@ impl Selector {
                 why: "must be a finite number (normalized intensity, 0..1)",
             });
         }
-        let (paint, r1px, r2px) = self.paint(view, stroke, &params)?;
+        let paint = self.paint(view, stroke, &params)?;
         let peak = stroke
             .points
             .iter()
@@ -329,7 +328,8 @@ impl Selector {
         }
         let paint_ms = t0.elapsed().as_secs_f64() * 1e3;
         let iters = if mode.diffuses() {
-            iterations(stroke.iterations, r1px, r2px)
+            // The radii as set, in brush units (FluoRender's `m_brush_radius2 − radius1`).
+            iterations(stroke.iterations, stroke.r1, stroke.r2)
         } else {
             0
         };

@@ -922,3 +922,155 @@ fn segment_extract_and_delete_are_8_or_16_bit_by_max_like_calc() {
         }
     }
 }
+
+#[test]
+fn occluded_seeds_keep_the_old_mask_value_in_perspective_too() {
+    // 2.34 discards an occluded seed's fragment in ortho and perspective alike: a mask value
+    // already there stays (≤ 2.33 wrote 0 in perspective).
+    for persp in [false, true] {
+        let mut s = spheres();
+        s.view.camera.perspective = persp;
+        let mut m = Mask::empty(s.volume.dims);
+        for (v, &o) in m.data.iter_mut().zip(&s.other.data) {
+            if o > 0 {
+                *v = 77;
+            }
+        }
+        let mut st = s.stroke.clone();
+        st.iterations = 0;
+        let mut masks = Vec::new();
+        for use_cl in [false, persp] {
+            let mut sel = selector(&s);
+            if use_cl {
+                let Some(c) = cl() else { continue };
+                sel.use_opencl(c).unwrap();
+            }
+            sel.set_mask(m.clone()).unwrap();
+            sel.apply(&s.view, &st).unwrap();
+            let behind = |want: u8| {
+                s.other
+                    .data
+                    .iter()
+                    .zip(&sel.mask.data)
+                    .filter(|(o, v)| **o > 0 && **v == want)
+                    .count()
+            };
+            assert_eq!(behind(0), 0, "persp {persp}: occluded seeds were zeroed");
+            assert!(behind(77) > 0, "persp {persp}: the old values stay");
+            assert!(sel.mask.data.contains(&255), "the front is seeded");
+            masks.push(sel.mask.data);
+        }
+        if masks.len() == 2 {
+            assert_eq!(masks[0], masks[1], "OpenCL and Rust differ in perspective");
+        }
+    }
+}
+
+#[test]
+fn the_occlusion_ray_samples_the_nearest_voxel() {
+    use fluorender::scene::Camera;
+    use fluorender::segment::ViewSpec;
+    // A bright slab (z 4..8) behind a one-voxel sheet (z 16) just above the seed threshold
+    // in tf, seen obliquely. FluoRender binds the brick GL_NEAREST for the brush: every ray
+    // from the slab meets the sheet's cell at full value, after a dark gap, so no slab voxel
+    // is seeded. (Trilinear samples between voxel centres would see the sheet dimmed below
+    // the threshold on most rays.)
+    let n = 24u32;
+    let mut v = vec![0u8; (n * n * n) as usize];
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let i = ((z * n + y) * n + x) as usize;
+                v[i] = match z {
+                    4..=7 => 255,
+                    16 => 178, // tf = (178/255)^(1/0.7) = 0.60 > √0.3 = 0.548
+                    _ => 0,
+                };
+            }
+        }
+    }
+    let vol = Arc::new(Volume::new("slab", [n, n, n], Voxels::U8(v)).unwrap());
+    let mut camera = Camera::fit([n, n, n], [1.0; 3]);
+    camera.obj_rot = [20.0, 25.0, 0.0];
+    let view = ViewSpec {
+        camera,
+        width: 128,
+        height: 128,
+    };
+    let stroke = Stroke {
+        mode: SelectMode::Select,
+        r1: 60.0,
+        r2: 60.0,
+        units: BrushUnits::Screen,
+        points: vec![
+            StrokePoint {
+                x: 64.0,
+                y: 64.0,
+                pressure: 1.0,
+            },
+            StrokePoint {
+                x: 65.0,
+                y: 64.0,
+                pressure: 1.0,
+            },
+        ],
+        iterations: 0,
+    };
+    let centre = |z: std::ops::Range<u32>, mask: &Mask| {
+        let mut c = 0;
+        for z in z {
+            for y in 9..15 {
+                for x in 9..15 {
+                    c += usize::from(mask.data[((z * n + y) * n + x) as usize] > 0);
+                }
+            }
+        }
+        c
+    };
+    let mut masks = Vec::new();
+    for use_cl in [false, true] {
+        let mut sel = Selector::new(vol.clone(), ChannelSettings::default());
+        sel.params = params(0.3);
+        if use_cl {
+            let Some(c) = cl() else { continue };
+            sel.use_opencl(c).unwrap();
+        }
+        sel.apply(&view, &stroke).unwrap();
+        assert_eq!(centre(4..8, &sel.mask), 0, "slab seeded behind the sheet");
+        assert_eq!(centre(16..17, &sel.mask), 36, "the sheet is seeded");
+        masks.push(sel.mask.data.clone());
+        // Without the occlusion test the slab is seeded: the stroke covers it.
+        sel.params.hidden_removal = false;
+        sel.apply(&view, &stroke).unwrap();
+        assert_eq!(centre(4..8, &sel.mask), 4 * 36);
+    }
+    if masks.len() == 2 {
+        assert_eq!(masks[0], masks[1], "OpenCL and Rust differ");
+    }
+}
+
+#[test]
+fn passes_are_truncated_and_use_the_radii_in_brush_units() {
+    use fluorender::segment::iterations;
+    // m_iter = int(iter_num · max(1, (r2 − r1)/200)): 10 · 1.65 = 16.5 → 16.
+    assert_eq!(iterations(10, 0.0, 330.0), 16);
+    assert_eq!(iterations(3, 50.0, 10.0), 3);
+    assert_eq!(iterations(10, 0.0, 399.9), 19);
+    // Radii in data units: the count does not follow the zoom (FluoRender measures
+    // m_brush_radius2 − m_brush_radius1 as set, not in pixels).
+    let s = spheres();
+    for zoom in [1.0, 3.0] {
+        let mut view = s.view.clone();
+        view.camera.scale = zoom;
+        let mut sel = selector(&s);
+        let st = Stroke {
+            r1: 5.0,
+            r2: 335.0,
+            units: BrushUnits::Data,
+            iterations: 10,
+            ..s.stroke.clone()
+        };
+        let r = sel.apply(&view, &st).unwrap();
+        assert_eq!(r.iterations, 16, "zoom {zoom}");
+    }
+}
