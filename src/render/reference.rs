@@ -117,7 +117,7 @@ fn prep(scene: &Scene, c: usize, settings: &RendererSettings, aspect: f64) -> Ch
     ChannelPrep {
         gradient: s.shading
             || s.boundary[0] > 0.0
-            || (matches!(s.colormap_proj, 8 | 9 | 11) && u.main_colormap),
+            || (matches!(s.colormap_proj, 8 | 9 | 11) && (u.main_colormap || u.mask_colormap)),
         light: [light.x, light.y, light.z],
         shading: s.shading.then_some((
             [light.x, light.y, light.z],
@@ -254,8 +254,8 @@ fn render_unit(
                             let xp = sample(&prev[bi], b.voxels.size, tc);
                             ctx.v4d = transfer::v4d(u.colormap_proj, x, xp, ctx.grad, cp.spacing);
                         }
-                        let f = if cp.mip && u.main_colormap {
-                            transfer::mip_encode_with(x, g, [p.x, p.y, p.z], u, &ctx)
+                        let f = if transfer::mip_colormap(cp.mip, u) {
+                            transfer::mip_encode_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
                         } else {
                             transfer::fragment_with(x, g, masked, [p.x, p.y, p.z], u, &ctx)
                         };
@@ -272,7 +272,7 @@ fn render_unit(
                     }
                 }
             }
-            if mip && preps[0].u.main_colormap {
+            if transfer::mip_colormap(mip, &preps[0].u) {
                 acc = transfer::mip_decode(acc, &preps[0].u);
             }
             img.px[(py * w + px) as usize] = acc;
@@ -378,8 +378,20 @@ fn channel_tone(
     std::array::from_fn(|i| c[i] * (1.0 - e[i]) + e[i] * (1.0 - 1.0 / (c[i] + 1.0)))
 }
 
-/// Renders the scene to the base image (RGBA over the background), bottom row first.
+/// Renders the scene to the base image (RGBA over the background), bottom row first. Its RGB
+/// is the finished image: every output (PNG, float, window) shows it as it is.
 pub fn render(scene: &Scene, settings: &RendererSettings, w: u32, h: u32) -> ImageF64 {
+    render_with_output(scene, settings, w, h).1
+}
+
+/// [`render`], with the output buffer (all channels, before the view's adjustment) it
+/// composited onto the background: (output, base).
+pub fn render_with_output(
+    scene: &Scene,
+    settings: &RendererSettings,
+    w: u32,
+    h: u32,
+) -> (ImageF64, ImageF64) {
     let mut output = ImageF64::new(w, h);
     // The same units, in the same order, as the GL renderer.
     let units = super::volume_renderer::plan_units_for_reference(scene);
@@ -434,5 +446,5 @@ pub fn render(scene: &Scene, settings: &RendererSettings, w: u32, h: u32) -> Ima
         }
         out[3] = a2 * a2 + (1.0 - a2);
     }
-    base
+    (output, base)
 }
