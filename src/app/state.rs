@@ -149,7 +149,8 @@ impl AppState {
     }
 
     /// Applies one command. Long ones ([`Self::prepare`]) run to their end on this thread;
-    /// screenshots need `gpu` (and create the renderer on first use).
+    /// the others go to the file of their area. Screenshots need `gpu` (and create the
+    /// renderer on first use).
     pub fn apply(
         &mut self,
         cmd: &AppCommand,
@@ -161,34 +162,28 @@ impl AppState {
             let apply = work?(&super::jobs::JobCtx::default())?;
             return apply(self);
         }
-        let outcome = self.apply_now(cmd, gpu, assets, renderer)?;
-        if !cmd.keeps_project() {
-            self.modified = true;
-        }
-        Ok(outcome)
-    }
-
-    /// Applies a command that [`Self::prepare`] does not take, in the file of its area.
-    fn apply_now(
-        &mut self,
-        cmd: &AppCommand,
-        gpu: Option<&GpuContext>,
-        assets: &crate::assets::Assets,
-        renderer: &mut Option<VolumeRenderer>,
-    ) -> anyhow::Result<CommandOutcome> {
-        match cmd.info().area {
+        let mut drawing = output::Drawing {
+            gpu,
+            assets,
+            renderer,
+        };
+        let outcome = match cmd.info().area {
             Area::Channel => self.apply_channel(cmd),
             Area::Layers => self.apply_layers(cmd),
             Area::View => self.apply_view(cmd),
             Area::Brush => self.apply_brush(cmd),
-            Area::Output => self.apply_output(cmd, gpu, assets, renderer),
+            Area::Output => self.apply_output(cmd, &mut drawing),
             Area::Analysis => super::analysis::apply(self, cmd),
             Area::Window => bail!(
                 "{} needs the desktop window (`fluorender --script FILE`)",
                 cmd.name()
             ),
             Area::Files | Area::Tools => Err(misrouted(cmd)),
+        }?;
+        if !cmd.keeps_project() {
+            self.modified = true;
         }
+        Ok(outcome)
     }
 
     /// Fails unless channel `c` is still the channel `name` that a job started from: the

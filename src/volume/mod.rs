@@ -325,6 +325,27 @@ pub fn default_max_value(voxels: &Voxels) -> f64 {
     }
 }
 
+/// An 8-bit test volume named `t` of `dims` whose voxel (x, y, z) is `f(x, y, z)`.
+#[cfg(test)]
+pub(crate) fn test_volume_u8(dims: [u32; 3], f: impl Fn(u32, u32, u32) -> u8) -> Volume {
+    let mut v = Vec::new();
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                v.push(f(x, y, z));
+            }
+        }
+    }
+    Volume {
+        name: "t".into(),
+        dims,
+        spacing: [1.0; 3],
+        unit: String::new(),
+        voxels: Voxels::U8(v),
+        max_value: 255.0,
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod volume_tests {

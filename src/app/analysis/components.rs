@@ -301,25 +301,9 @@ pub(super) fn apply(s: &mut AppState, cmd: &AppCommand) -> anyhow::Result<Comman
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::volume::Voxels;
 
     fn vol(dims: [u32; 3], f: impl Fn(u32, u32, u32) -> u8) -> Volume {
-        let mut v = Vec::new();
-        for z in 0..dims[2] {
-            for y in 0..dims[1] {
-                for x in 0..dims[0] {
-                    v.push(f(x, y, z));
-                }
-            }
-        }
-        Volume {
-            name: "t".into(),
-            dims,
-            spacing: [1.0; 3],
-            unit: String::new(),
-            voxels: Voxels::U8(v),
-            max_value: 255.0,
-        }
+        crate::volume::test_volume_u8(dims, f)
     }
 
     #[test]

@@ -40,40 +40,40 @@ pub fn check_movie(frames: u32, degrees: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// What the output commands draw with: the GL context (headless scripts make one only when a
+/// command needs it), the shaders, and the renderer, made on first use and kept.
+pub(super) struct Drawing<'a, 'r> {
+    pub(super) gpu: Option<&'a GpuContext>,
+    pub(super) assets: &'a crate::assets::Assets,
+    pub(super) renderer: &'r mut Option<VolumeRenderer>,
+}
+
 impl AppState {
     /// The commands of [`crate::app::Area::Output`].
     pub(super) fn apply_output(
         &mut self,
         cmd: &AppCommand,
-        gpu: Option<&GpuContext>,
-        assets: &crate::assets::Assets,
-        renderer: &mut Option<VolumeRenderer>,
+        d: &mut Drawing,
     ) -> anyhow::Result<CommandOutcome> {
         match cmd {
-            AppCommand::Screenshot { path } => self.screenshot(path, gpu, assets, renderer),
+            AppCommand::Screenshot { path } => self.screenshot(path, d),
             AppCommand::ExportMovie {
                 dir,
                 frames,
                 degrees,
                 axis,
-            } => self.export_movie(dir, *frames, *degrees, *axis, gpu, assets, renderer),
+            } => self.export_movie(dir, *frames, *degrees, *axis, d),
             _ => Err(super::misrouted(cmd)),
         }
     }
 
-    fn screenshot(
-        &mut self,
-        path: &Path,
-        gpu: Option<&GpuContext>,
-        assets: &crate::assets::Assets,
-        renderer: &mut Option<VolumeRenderer>,
-    ) -> anyhow::Result<CommandOutcome> {
-        let gpu = gpu.context("screenshot needs a GL context")?;
+    fn screenshot(&mut self, path: &Path, d: &mut Drawing) -> anyhow::Result<CommandOutcome> {
+        let gpu = d.gpu.context("screenshot needs a GL context")?;
         let [w, h] = self.size;
-        if renderer.as_ref().is_none_or(|r| r.size() != [w, h]) {
-            *renderer = Some(VolumeRenderer::new(gpu, assets, w, h, self.settings)?);
+        if d.renderer.as_ref().is_none_or(|r| r.size() != [w, h]) {
+            *d.renderer = Some(VolumeRenderer::new(gpu, d.assets, w, h, self.settings)?);
         }
-        let r = renderer.as_mut().context("no renderer")?;
+        let r = d.renderer.as_mut().context("no renderer")?;
         let st = r.render(gpu, &self.scene)?;
         let px = r.base().read_rgba_f32();
         image_out::write_png(path, &image_out::base_to_rgba8(&px, w, h), w, h)?;
@@ -87,16 +87,13 @@ impl AppState {
 
     /// Renders every frame of a movie (headless scripts; the desktop renders one per UI
     /// frame) and puts the camera back.
-    #[allow(clippy::too_many_arguments)]
     fn export_movie(
         &mut self,
         dir: &Path,
         frames: u32,
         degrees: f64,
         axis: MovieAxis,
-        gpu: Option<&GpuContext>,
-        assets: &crate::assets::Assets,
-        renderer: &mut Option<VolumeRenderer>,
+        d: &mut Drawing,
     ) -> anyhow::Result<CommandOutcome> {
         check_movie(frames, degrees)?;
         std::fs::create_dir_all(dir)
@@ -105,8 +102,7 @@ impl AppState {
         let mut result = Ok(());
         for i in 0..frames {
             self.scene.camera = movie_camera(&start, axis, degrees, frames, i);
-            let path = movie_frame_path(dir, i);
-            if let Err(e) = self.screenshot(&path, gpu, assets, renderer) {
+            if let Err(e) = self.screenshot(&movie_frame_path(dir, i), d) {
                 result = Err(e);
                 break;
             }
