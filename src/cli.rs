@@ -4,6 +4,12 @@ use crate::gpu::GlBackend;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
+/// A usage error found after parsing (exit status 2): a flag's value the command cannot use, a
+/// missing input, a script that does not parse.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
 /// FluoRender in Rust: many-channel fluorescence volume rendering and freehand segmentation.
 ///
 /// Without a subcommand, opens the desktop window on FILES (volumes, or one .vrp project) or,
@@ -719,7 +725,7 @@ pub use crate::scene::settings::COLORMAPS;
 /// Parses a colormap name (or its id).
 pub fn parse_colormap(s: &str) -> Result<u32, String> {
     if let Ok(n) = s.parse::<u32>() {
-        if n <= 8 {
+        if crate::scene::range::COLORMAP.check_id(n).is_ok() {
             return Ok(n);
         }
     }

@@ -1,13 +1,44 @@
 //! The scene: channels with their render settings, groups, the view (mix mode, background,
-//! camera, tone mapping). Plain data — no GL. The renderer reads it every frame.
+//! camera, tone mapping, fog), masks and component labels. Plain data — no GL. The renderer
+//! reads it every frame; the app, projects and the command line write it.
+//!
+//! ## What lives where
+//!
+//! ```text
+//! Scene { channels: [SceneChannel { name, source: Arc<dyn VoxelSource>, settings }],
+//!         groups, mix, background, camera, tone, fog, masks, labels }            mod.rs
+//!   VoxelSource: dims, sample type, max_value, spacing, read_box(box) — a Volume, a demo
+//!                channel, a lazily read file channel (io::scene_source), t − 1 for 4-D
+//!   ChannelSettings (§2.5 transfer function, colour modes, colormaps, clipping…)  settings.rs
+//!   Range: the valid values of a setting, the one check everyone calls             range.rs
+//!   Camera: FluoRender's orbit camera, model/view/projection, pixel_from_voxel     camera.rs
+//! ```
+//!
+//! [`Scene::from_files`] (in [`crate::io::scene_source`]) builds a scene of files,
+//! [`Scene::demo`] of the embedded atlas; [`SceneChannel::to_volume`] reads a whole channel
+//! for the brush, the analysis jobs and project saves.
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * A channel's voxels are a source read by boxes, so the renderer never needs the whole
+//!   volume in memory (the demo holds only each channel's occupied box).
+//! * A value outside its [`range::Range`] is refused or clamped by the model, not by each
+//!   widget, flag or file reader.
+//!
+//! ## Where it fails (each case has a test)
+//!
+//! * A mask history longer than 64 edits: the renderer uploads the whole mask instead of the
+//!   changed boxes (`mask_tests::dirty_boxes_accumulate_and_expire`).
+//! * A gamma that is not positive, a colormap id past 8: refused (`range::tests`).
 
 pub mod camera;
+pub mod range;
 pub mod settings;
 
 pub use camera::Camera;
 pub use settings::{ChannelSettings, ColorMode, MixMode, RenderMode, ToneMap};
 
-use crate::volume::{Mask, SampleType, VoxelBox};
+use crate::volume::{Mask, SampleType, Volume, VoxelBox, Voxels};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -249,6 +280,43 @@ impl SceneChannel {
     /// Displayed voxel size: the source's spacing times the display `scaling`.
     pub fn display_spacing(&self) -> [f64; 3] {
         camera::display_spacing(self.source.spacing(), self.settings.scaling)
+    }
+
+    /// The whole voxel source as a [`Volume`] (the channel's name, the source's dims, spacing
+    /// and `max_value`): what the brush, the analysis jobs and project saves need, since a
+    /// source may hold only boxes. A box the source knows to be empty is not read.
+    pub fn to_volume(&self) -> Volume {
+        let src = &self.source;
+        let dims = src.dims();
+        let whole = VoxelBox::whole(dims);
+        let st = src.sample_type();
+        let mut bytes = vec![0u8; whole.voxel_count() * st.bytes()];
+        if src.box_is_empty(&whole) != Some(true) {
+            src.read_box(&whole, &mut bytes);
+        }
+        let voxels = match st {
+            SampleType::U8 => Voxels::U8(bytes),
+            SampleType::U16 => Voxels::U16(
+                bytes
+                    .chunks_exact(2)
+                    .map(|b| u16::from_ne_bytes([b[0], b[1]]))
+                    .collect(),
+            ),
+            SampleType::F32 => Voxels::F32(
+                bytes
+                    .chunks_exact(4)
+                    .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+                    .collect(),
+            ),
+        };
+        Volume {
+            name: self.name.clone(),
+            dims,
+            spacing: src.spacing(),
+            unit: String::new(),
+            voxels,
+            max_value: src.max_value(),
+        }
     }
 }
 

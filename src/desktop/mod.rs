@@ -1,14 +1,45 @@
 //! The desktop application: a winit window, imgui panels over the renderer, painting in the
-//! view, long work off the UI thread.
+//! view, long work off the UI thread. It sits above [`crate::app`] and [`crate::ui`] and is the
+//! only part that knows both the window and the panels.
 //!
-//! One UI frame: build the panels (they read the state and emit [`AppCommand`]s), apply the
-//! commands (long ones become [`Job`]s), draw as much of the volume frame as the time budget
-//! allows (`up_time`, FluoRender's progressive streaming), show it, draw imgui over it. The
-//! loop keeps redrawing while a frame, a job or a script is unfinished and waits for input
-//! otherwise.
+//! ## One UI frame
+//!
+//! ```text
+//! synthetic input (script drag/key), one event ─► imgui                              input.rs
+//! panels_ui / view_ui read AppState ─► AppCommands ─┐
+//! next script line (once the last one's frame and job are done) ─┤
+//!                                                   ▼ dispatch
+//!      window commands here · export-movie ─► MovieRecorder (a frame per UI frame)    movie.rs
+//!      jobs ─► Job (one at a time) ─► poll ─► Apply     ·    the rest ─► AppState::apply
+//! draw_volume: render_progressive within up_time ─► display texture ─► imgui over it
+//! FrameTimes (the `ui-frames:` summary of automated runs)                        frame_times.rs
+//! ```
+//!
+//! The loop keeps redrawing while a frame, a job, a movie or a script is unfinished and waits
+//! for input otherwise.
+//!
+//! ## Deliberate differences from FluoRender
+//!
+//! * One job at a time: a second long command while one runs is refused with a log line
+//!   (FluoRender blocks the UI instead).
+//! * A movie is recorded one capture-quality frame per UI frame, so the window stays
+//!   responsive and Cancel works; headless scripts render it at once.
+//!
+//! ## Where it fails (each case has a test in `tests/it/desktop.rs` or `tests/it/tools.rs`)
+//!
+//! * A missing file on the command line is a usage error (exit 2) before any window opens; a
+//!   file that does not load fails its script action, the run exits 1 naming the file, and
+//!   `quit` closes at once only when nothing changed (`the_window_opens_files_and_reports_bad_ones`).
+//! * A drag with an unknown button or an unknown key name fails that action (`input::tests`).
+//! * Without a window manager (Xvfb) `minimize-window` may be ignored; the test only checks
+//!   the window survives it (`the_window_paints_shows_what_it_renders_and_survives_resizing`).
 
-use super::jobs::{Job, JobEnd};
-use super::{AppCommand, AppState, Script};
+mod frame_times;
+mod input;
+mod movie;
+
+use crate::app::jobs::{Job, JobEnd};
+use crate::app::{AppCommand, AppState, Script};
 use crate::assets::Assets;
 use crate::gpu::objects::{Framebuffer, VertexArray};
 use crate::gpu::program::Program;
@@ -45,16 +76,6 @@ pub struct DesktopOptions {
     pub cl_device: Option<String>,
 }
 
-/// A movie being recorded: one capture-quality frame per UI frame.
-struct MovieRecorder {
-    dir: PathBuf,
-    frames: u32,
-    degrees: f64,
-    axis: super::MovieAxis,
-    next: u32,
-    start: crate::scene::Camera,
-}
-
 /// GL objects of the window, dropped before the context (they hold it alive).
 struct Gfx {
     ui_renderer: imgui_glow_renderer::Renderer,
@@ -69,131 +90,6 @@ struct Gfx {
 impl Drop for Gfx {
     fn drop(&mut self) {
         self.ui_renderer.destroy(&self.gl);
-    }
-}
-
-/// One input event a script feeds to imgui, as the window system would.
-#[derive(Clone, Copy, Debug)]
-enum Synthetic {
-    /// The mouse moved to this window position.
-    Pos([f32; 2]),
-    /// A mouse button went down (true) or up.
-    Button(imgui::MouseButton, bool),
-    /// A key went down (true) or up, with Ctrl and Shift.
-    Key(imgui::Key, bool, bool, bool),
-}
-
-/// The imgui key of a script's key name.
-fn key_of(name: &str) -> Option<imgui::Key> {
-    use imgui::Key as K;
-    let n = name.to_ascii_lowercase();
-    Some(match n.as_str() {
-        "escape" | "esc" => K::Escape,
-        "enter" | "return" => K::Enter,
-        "f12" => K::F12,
-        _ if n.len() == 1 => {
-            let c = n.as_bytes()[0];
-            let letters = [
-                K::A,
-                K::B,
-                K::C,
-                K::D,
-                K::E,
-                K::F,
-                K::G,
-                K::H,
-                K::I,
-                K::J,
-                K::K,
-                K::L,
-                K::M,
-                K::N,
-                K::O,
-                K::P,
-                K::Q,
-                K::R,
-                K::S,
-                K::T,
-                K::U,
-                K::V,
-                K::W,
-                K::X,
-                K::Y,
-                K::Z,
-            ];
-            let digits = [
-                K::Alpha0,
-                K::Alpha1,
-                K::Alpha2,
-                K::Alpha3,
-                K::Alpha4,
-                K::Alpha5,
-                K::Alpha6,
-                K::Alpha7,
-                K::Alpha8,
-                K::Alpha9,
-            ];
-            match c {
-                b'a'..=b'z' => letters[(c - b'a') as usize],
-                b'0'..=b'9' => digits[(c - b'0') as usize],
-                _ => return None,
-            }
-        }
-        _ => return None,
-    })
-}
-
-/// Timing of UI frames, for the exit summary.
-#[derive(Default)]
-struct FrameTimes {
-    ms: Vec<f64>,
-    /// Time of the volume drawing in frames that drew bricks, how many, the longest one.
-    render: Vec<(f64, usize, f64)>,
-    /// The frame budget, ms.
-    budget_ms: f64,
-    /// UI frames while the camera was dragged, ms.
-    interactive: Vec<f64>,
-}
-
-impl FrameTimes {
-    fn summary(&self) -> serde_json::Value {
-        let mut v = self.ms.clone();
-        v.sort_by(f64::total_cmp);
-        let at = |q: f64| -> f64 {
-            if v.is_empty() {
-                0.0
-            } else {
-                v[((v.len() - 1) as f64 * q).round() as usize]
-            }
-        };
-        let drawing: Vec<f64> = self.render.iter().map(|r| r.0).collect();
-        let max_render = drawing.iter().copied().fold(0.0, f64::max);
-        let bricks: usize = self.render.iter().map(|r| r.1).sum();
-        // What a drawing frame took beyond its budget and its longest brick: the fixed cost of
-        // a frame (compositing the partial image), which the "budget plus one brick" bound
-        // does not cover.
-        let beyond = self
-            .render
-            .iter()
-            .map(|r| (r.0 - self.budget_ms - r.2).max(0.0))
-            .fold(0.0, f64::max);
-        let longest_brick = self.render.iter().map(|r| r.2).fold(0.0, f64::max);
-        serde_json::json!({
-            "frames": v.len(),
-            "median_ms": at(0.5),
-            "p95_ms": at(0.95),
-            "max_ms": at(1.0),
-            "drawing_frames": drawing.len(),
-            "max_drawing_ms": max_render,
-            "bricks": bricks,
-            "interactive_frames": self.interactive.len(),
-            "interactive_max_ms": self.interactive.iter().copied().fold(0.0, f64::max),
-            "interactive_mean_ms": if self.interactive.is_empty() { 0.0 } else { self.interactive.iter().sum::<f64>() / self.interactive.len() as f64 },
-            "budget_ms": self.budget_ms,
-            "longest_brick_ms": longest_brick,
-            "max_beyond_budget_and_brick_ms": beyond,
-            "mean_ms_per_brick": if bricks > 0 { drawing.iter().sum::<f64>() / bricks as f64 } else { 0.0 },
-        })
     }
 }
 
@@ -218,14 +114,14 @@ struct Core<'a> {
     frame_done: bool,
     was_interacting: bool,
     last: Instant,
-    times: FrameTimes,
+    times: frame_times::FrameTimes,
     error: Option<anyhow::Error>,
     shot: Option<(PathBuf, u8)>,
-    movie: Option<MovieRecorder>,
+    movie: Option<movie::MovieRecorder>,
     /// Bricks, drawing ms and UI frames of the volume frame in progress (or last completed).
     frame_sum: (usize, f64, usize),
     /// Synthetic input from `drag` / `key` script actions, one event per frame.
-    synthetic: VecDeque<Synthetic>,
+    synthetic: VecDeque<input::Synthetic>,
     /// The layout of the last frame (where the view is in the window).
     layout: Option<Layout>,
     gfx: Option<Gfx>,
@@ -239,7 +135,7 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         let text = std::fs::read_to_string(p)
             .with_context(|| format!("cannot read the script {}", p.display()))?;
         let s: Script = serde_json::from_str(&text).map_err(|e| {
-            crate::batch::UsageError(format!("{}: {e} (see README \"script\")", p.display()))
+            crate::cli::UsageError(format!("{}: {e} (see README \"script\")", p.display()))
         })?;
         view_size = Some(s.size);
         script.extend(s.actions);
@@ -269,9 +165,9 @@ pub fn run(opts: DesktopOptions, assets: &Assets) -> anyhow::Result<()> {
         frame_done: true,
         was_interacting: false,
         last: Instant::now(),
-        times: FrameTimes {
+        times: frame_times::FrameTimes {
             budget_ms: opts.up_time_ms,
-            ..FrameTimes::default()
+            ..Default::default()
         },
         error: None,
         shot: None,
@@ -311,7 +207,7 @@ pub fn initial_command(files: &[PathBuf]) -> AppCommand {
         [] => AppCommand::LoadDemo {
             channels: crate::volume::demo::DEFAULT_CHANNELS,
         },
-        [one] if crate::batch::is_project_file(one) => {
+        [one] if crate::project::is_project_file(one) => {
             AppCommand::OpenProject { path: one.clone() }
         }
         _ => AppCommand::Load {
@@ -341,98 +237,22 @@ impl Core<'_> {
         }
     }
 
-    /// Applies one command: long ones start a job, the rest change the state now.
+    /// Applies one command: window commands here, a movie one frame per UI frame, long ones
+    /// as a job, the rest on the state now.
     fn dispatch(&mut self, gpu: &GpuContext, cmd: AppCommand) {
-        match &cmd {
-            AppCommand::WindowScreenshot { path } => {
-                self.ui_state
-                    .desktop
-                    .push(DesktopAction::WindowScreenshot(path.clone()));
-                return;
-            }
-            AppCommand::Quit => {
-                self.ui_state.desktop.push(DesktopAction::Quit);
-                return;
-            }
-            AppCommand::Drag {
-                from,
-                to,
-                button,
-                steps,
-            } => {
-                let b = match button.as_str() {
-                    "left" => imgui::MouseButton::Left,
-                    "right" => imgui::MouseButton::Right,
-                    "middle" => imgui::MouseButton::Middle,
-                    other => {
-                        self.fail(
-                            "drag",
-                            anyhow::anyhow!("button {other:?} is not left, right or middle"),
-                        );
-                        return;
-                    }
-                };
-                let origin = self.layout.map(|l| l.view.0).unwrap_or([0.0, 0.0]);
-                let at = |p: [f64; 2]| [origin[0] + p[0] as f32, origin[1] + p[1] as f32];
-                let n = (*steps).clamp(1, 1000);
-                self.synthetic.push_back(Synthetic::Pos(at(*from)));
-                self.synthetic.push_back(Synthetic::Button(b, true));
-                for i in 1..=n {
-                    let t = i as f64 / n as f64;
-                    self.synthetic.push_back(Synthetic::Pos(at([
-                        from[0] + (to[0] - from[0]) * t,
-                        from[1] + (to[1] - from[1]) * t,
-                    ])));
-                }
-                self.synthetic.push_back(Synthetic::Button(b, false));
-                return;
-            }
-            AppCommand::Key { key, ctrl, shift } => {
-                match key_of(key) {
-                    Some(k) => {
-                        self.synthetic
-                            .push_back(Synthetic::Key(k, true, *ctrl, *shift));
-                        self.synthetic
-                            .push_back(Synthetic::Key(k, false, *ctrl, *shift));
-                    }
-                    None => self.fail(
-                        "key",
-                        anyhow::anyhow!("{key:?} is not a letter, a digit, escape, enter or f12"),
-                    ),
-                }
-                return;
-            }
-            AppCommand::ShowPanel { panel } => {
-                self.ui_state.show_panel = Some(panel.to_ascii_lowercase());
-                return;
-            }
-            AppCommand::ResizeWindow { width, height } => {
-                if let Some(w) = gpu.window() {
-                    let _ = w.request_inner_size(winit::dpi::PhysicalSize::new(
-                        (*width).clamp(1, 16384),
-                        (*height).clamp(1, 16384),
-                    ));
-                    self.ui_state
-                        .log(format!("asked for a {width}×{height} window"));
-                }
-                return;
-            }
-            AppCommand::MinimizeWindow { minimized } => {
-                if let Some(w) = gpu.window() {
-                    w.set_minimized(*minimized);
-                }
-                return;
-            }
-            AppCommand::ExportMovie {
-                dir,
-                frames,
-                degrees,
-                axis,
-            } => {
-                self.start_movie(dir.clone(), *frames, *degrees, *axis);
-                return;
-            }
-            _ => {}
+        if cmd.needs_window() {
+            self.window_command(gpu, &cmd);
+            return;
+        }
+        if let AppCommand::ExportMovie {
+            dir,
+            frames,
+            degrees,
+            axis,
+        } = &cmd
+        {
+            self.start_movie(dir.clone(), *frames, *degrees, *axis);
+            return;
         }
         match self.state.prepare(&cmd) {
             Some(work) => {
@@ -450,7 +270,7 @@ impl Core<'_> {
                 }
                 match work {
                     Ok(w) => {
-                        let name = command_name(&cmd);
+                        let name = cmd.name();
                         self.ui_state.log(format!("started: {name}"));
                         self.job = Some(Job::spawn(name, w));
                     }
@@ -474,12 +294,61 @@ impl Core<'_> {
                             self.ui_state.log(o.description);
                         }
                     }
-                    Err(e) => self.fail(&command_name(&cmd), e),
+                    Err(e) => self.fail(cmd.name(), e),
                 }
                 if !cmd.keeps_scene() {
                     self.scene_changed();
                 }
             }
+        }
+    }
+
+    /// The commands of [`crate::app::Area::Window`].
+    fn window_command(&mut self, gpu: &GpuContext, cmd: &AppCommand) {
+        match cmd {
+            AppCommand::WindowScreenshot { path } => self
+                .ui_state
+                .desktop
+                .push(DesktopAction::WindowScreenshot(path.clone())),
+            AppCommand::Quit => self.ui_state.desktop.push(DesktopAction::Quit),
+            AppCommand::Drag {
+                from,
+                to,
+                button,
+                steps,
+            } => {
+                let origin = self.layout.map(|l| l.view.0).unwrap_or([0.0, 0.0]);
+                match input::drag(origin, *from, *to, button, *steps) {
+                    Ok(events) => self.synthetic.extend(events),
+                    Err(e) => self.fail("drag", e),
+                }
+            }
+            AppCommand::Key { key, ctrl, shift } => match input::key(key, *ctrl, *shift) {
+                Ok(events) => self.synthetic.extend(events),
+                Err(e) => self.fail("key", e),
+            },
+            AppCommand::ShowPanel { panel } => {
+                self.ui_state.show_panel = Some(panel.to_ascii_lowercase());
+            }
+            AppCommand::ResizeWindow { width, height } => {
+                if let Some(w) = gpu.window() {
+                    let _ = w.request_inner_size(winit::dpi::PhysicalSize::new(
+                        (*width).clamp(1, 16384),
+                        (*height).clamp(1, 16384),
+                    ));
+                    self.ui_state
+                        .log(format!("asked for a {width}×{height} window"));
+                }
+            }
+            AppCommand::MinimizeWindow { minimized } => {
+                if let Some(w) = gpu.window() {
+                    w.set_minimized(*minimized);
+                }
+            }
+            other => self.fail(
+                other.name(),
+                anyhow::anyhow!("not a window command; this is a bug"),
+            ),
         }
     }
 
@@ -510,96 +379,6 @@ impl Core<'_> {
                 .ui_state
                 .log(format!("{name}: cancelled; nothing was changed")),
         }
-    }
-
-    fn start_movie(&mut self, dir: PathBuf, frames: u32, degrees: f64, axis: super::MovieAxis) {
-        if self.movie.is_some() || self.job.is_some() {
-            self.ui_state
-                .log("busy: wait for the running job or movie, or cancel it first");
-            return;
-        }
-        let checked = super::state::check_movie(frames, degrees).and_then(|()| {
-            std::fs::create_dir_all(&dir)
-                .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))
-        });
-        if let Err(e) = checked {
-            self.fail("export-movie", e);
-            return;
-        }
-        self.ui_state.log(format!(
-            "started: movie of {frames} frames into {}",
-            dir.display()
-        ));
-        self.movie = Some(MovieRecorder {
-            dir,
-            frames,
-            degrees,
-            axis,
-            next: 0,
-            start: self.state.scene.camera.clone(),
-        });
-    }
-
-    /// Renders the movie's next frame at capture quality (the scene's camera turned for it),
-    /// writes it, and puts the camera back after the last frame or on Cancel.
-    fn movie_step(&mut self, gpu: &GpuContext) {
-        let Some(m) = self.movie.as_mut() else { return };
-        let cancel = std::mem::take(&mut self.ui_state.cancel_job);
-        let mut end: Option<anyhow::Result<String>> = None;
-        if cancel {
-            end = Some(Ok(format!(
-                "movie cancelled after {} of {} frames",
-                m.next, m.frames
-            )));
-        } else {
-            let i = m.next;
-            let path = super::movie_frame_path(&m.dir, i);
-            self.state.scene.camera = super::movie_camera(&m.start, m.axis, m.degrees, m.frames, i);
-            let shot = AppCommand::Screenshot { path };
-            let r = match self.gfx.as_mut() {
-                Some(g) => {
-                    if let Some(v) = g.volume.as_mut() {
-                        // Full quality even if the view is being dragged meanwhile.
-                        v.settings.interactive = false;
-                    }
-                    self.state
-                        .apply(&shot, Some(gpu), self.assets, &mut g.volume)
-                        .map(|_| ())
-                }
-                None => Err(anyhow::anyhow!("no GL objects")),
-            };
-            m.next += 1;
-            match r {
-                Err(e) => end = Some(Err(e)),
-                Ok(()) if m.next >= m.frames => {
-                    end = Some(Ok(format!(
-                        "movie: {} frames over {}° about {:?} in {}",
-                        m.frames,
-                        m.degrees,
-                        m.axis,
-                        m.dir.display()
-                    )))
-                }
-                Ok(()) => {}
-            }
-            self.ui_state.job = Some((
-                "export-movie".into(),
-                m.next as f32 / m.frames as f32,
-                format!("frame {} of {}", m.next, m.frames),
-            ));
-        }
-        if let Some(end) = end {
-            if let Some(m) = self.movie.take() {
-                self.state.scene.camera = m.start;
-            }
-            self.ui_state.job = None;
-            match end {
-                Ok(line) => self.ui_state.log(line),
-                Err(e) => self.fail("export-movie", e),
-            }
-        }
-        // The view shows the frame's camera now, and the start camera again at the end.
-        self.scene_changed();
     }
 
     /// Draws what the budget allows of the volume frame and shows it in the display texture.
@@ -682,16 +461,7 @@ impl Desktop<'_> {
             .prepare_frame(self.imgui.io_mut(), window)
             .map_err(|e| anyhow::anyhow!("imgui frame: {e}"))?;
         if let Some(ev) = self.core.synthetic.pop_front() {
-            let io = self.imgui.io_mut();
-            match ev {
-                Synthetic::Pos(p) => io.add_mouse_pos_event(p),
-                Synthetic::Button(b, down) => io.add_mouse_button_event(b, down),
-                Synthetic::Key(k, down, ctrl, shift) => {
-                    io.add_key_event(imgui::Key::ModCtrl, ctrl && down);
-                    io.add_key_event(imgui::Key::ModShift, shift && down);
-                    io.add_key_event(k, down);
-                }
-            }
+            input::feed(self.imgui.io_mut(), ev);
         }
         let tex = self
             .core
@@ -733,9 +503,7 @@ impl Desktop<'_> {
         {
             if let Some(cmd) = self.core.script.pop_front() {
                 self.core.script_started = true;
-                self.core
-                    .ui_state
-                    .log(format!("script: {}", command_name(&cmd)));
+                self.core.ui_state.log(format!("script: {}", cmd.name()));
                 self.core.pending.push_back(cmd);
             }
         }
@@ -910,12 +678,4 @@ impl WindowApp for Desktop<'_> {
         self.core.ui_state.confirm_close = true;
         false
     }
-}
-
-/// A short name of a command for the log and the status bar.
-pub fn command_name(cmd: &AppCommand) -> String {
-    serde_json::to_value(cmd)
-        .ok()
-        .and_then(|v| v.get("action").and_then(|a| a.as_str()).map(str::to_string))
-        .unwrap_or_else(|| "command".into())
 }
